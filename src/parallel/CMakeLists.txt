@@ -1,0 +1,7 @@
+# Workload histograms and partitioners (pure), exchange and gather (the only MPI code).
+find_package(MPI REQUIRED COMPONENTS CXX)
+tetscan_folder_library(tetscan_parallel)
+target_link_libraries(tetscan_parallel ${tetscan_parallel_SCOPE} tetscan_render)
+if(tetscan_parallel_SCOPE STREQUAL "PUBLIC")
+  target_link_libraries(tetscan_parallel PRIVATE MPI::MPI_CXX)
+endif()

@@ -1,0 +1,26 @@
+# One GoogleTest executable per tests/*_test.cpp; ctest sees every TEST through gtest_discover_tests.
+# Tests that need ../shared/data skip with a message when it is absent (TETSCAN_SHARED_DATA).
+find_package(GTest REQUIRED)
+find_package(rapidcheck QUIET)
+include(GoogleTest)
+
+file(GLOB TETSCAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(TETSCAN_TEST_LIBS tetscan_parallel tetscan_render tetscan_validation tetscan_oracle tetscan_io tetscan_scene
+    tetscan_mesh tetscan_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+if(rapidcheck_FOUND)
+  list(APPEND TETSCAN_TEST_LIBS rapidcheck rapidcheck_gtest)
+endif()
+
+foreach(src ${TETSCAN_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${TETSCAN_TEST_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    TETSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TETSCAN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    TETSCAN_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    TETSCAN_BIN="$<TARGET_FILE:tetscan>")
+  add_dependencies(${name} tetscan)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,77 @@
+#include "test_support.h"
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace tetscan::test {
+
+std::string testData(const std::string &relative) { return std::string(TETSCAN_TEST_DATA) + "/" + relative; }
+
+bool haveSharedData() { return fs::is_directory(TETSCAN_SHARED_DATA); }
+
+std::string sharedData(const std::string &relative) {
+    if (!haveSharedData()) return {};
+    return std::string(TETSCAN_SHARED_DATA) + "/" + relative;
+}
+
+namespace {
+struct TempRoot {
+    std::string path;
+    TempRoot() {
+        std::string pattern = (fs::temp_directory_path() / "tetscan-test-XXXXXX").string();
+        std::vector<char> buf(pattern.begin(), pattern.end());
+        buf.push_back('\0');
+        if (!mkdtemp(buf.data())) std::abort();
+        path = buf.data();
+    }
+    ~TempRoot() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+TempRoot &tempRoot() {
+    static TempRoot root;
+    return root;
+}
+} // namespace
+
+std::string tempDir() {
+    static int counter = 0;
+    std::string dir = tempRoot().path + "/" + std::to_string(counter++);
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string writeTempFile(const std::string &name, const std::string &content) {
+    std::string path = tempDir() + "/" + name;
+    std::ofstream(path, std::ios::binary) << content;
+    return path;
+}
+
+CommandResult runTetscan(const std::string &args) {
+    std::string dir = tempDir();
+    std::string outPath = dir + "/stdout", errPath = dir + "/stderr";
+    std::string cmd = std::string("'") + TETSCAN_BIN + "' " + args + " >'" + outPath + "' 2>'" + errPath + "'";
+    int status = std::system(cmd.c_str());
+    CommandResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    auto slurp = [](const std::string &p) {
+        std::ifstream in(p, std::ios::binary);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    };
+    r.out = slurp(outPath);
+    r.err = slurp(errPath);
+    return r;
+}
+
+} // namespace tetscan::test

@@ -1,0 +1,34 @@
+// Helpers shared by the tests: paths, the shared-data skip rule, running the tetscan executable.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace tetscan::test {
+
+// A file under tests/data/.
+std::string testData(const std::string &relative);
+// A file under ../shared/data/; empty if that folder is absent (see TETSCAN_SKIP_WITHOUT_SHARED_DATA).
+std::string sharedData(const std::string &relative);
+bool haveSharedData();
+// A fresh temporary directory for this test (removed at exit).
+std::string tempDir();
+std::string writeTempFile(const std::string &name, const std::string &content);
+
+struct CommandResult {
+    int exitCode = -1;
+    std::string out; // stdout
+    std::string err; // stderr
+};
+// Runs the tetscan executable with `args` (a shell-quoted string), capturing stdout and stderr.
+CommandResult runTetscan(const std::string &args);
+
+} // namespace tetscan::test
+
+// A fresh clone has no ../shared; tests that need the real datasets skip with a message then.
+#define TETSCAN_SKIP_WITHOUT_SHARED_DATA()                                                                  \
+    do {                                                                                                   \
+        if (!::tetscan::test::haveSharedData())                                                            \
+            GTEST_SKIP() << "../shared/data is absent (fresh clone); this test needs the real datasets";   \
+    } while (0)
