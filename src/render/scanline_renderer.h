@@ -1,0 +1,63 @@
+// ScanlineRenderer: the paper's Scanline Z-buffer ray caster (section 2, Fig. 1) for one image region.
+//
+// Every face enters the y-bucket of its first scanline; an active triangle list is updated from scanline
+// to scanline (inter-scanline coherence); each active triangle yields an x-span on the scanline, and the
+// spans are bucket-sorted by their left end; walking the pixels of the scanline, each pixel's z-list of
+// crossings is kept sorted incrementally from the previous pixel's order (intra-scanline coherence: spans
+// are inserted when they start and deleted when they end, and an insertion sort restores the order, which
+// costs O(n) when the order barely changes). Between two successive crossings the ray is inside the tet
+// entered at the first one, or outside; each inside segment is integrated and composited front to back.
+//
+// Per-pixel values are computed from fixed origins and ties are broken by (depth, face id), so a pixel's
+// result does not depend on the region being rendered (SPEC section 5).
+#pragma once
+
+#include "core/image.h"
+#include "render/render_triangle.h"
+#include "render/screen_triangle.h"
+#include "scene/camera.h"
+#include "scene/integrator.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace tetscan {
+
+// A half-open pixel rectangle [x0, x1) x [y0, y1) (SPEC section 6).
+struct Region {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool empty() const { return x1 <= x0 || y1 <= y0; }
+    long long pixelCount() const { return empty() ? 0 : (long long)(x1 - x0) * (y1 - y0); }
+};
+
+struct RenderStats {
+    uint64_t triangles = 0;    // screen triangles that entered a y-bucket of the region
+    uint64_t spans = 0;        // non-empty x-spans
+    uint64_t pixels = 0;       // pixels with at least one crossing
+    uint64_t fragments = 0;    // pixel crossings (sum of span lengths)
+    uint64_t brokenChains = 0; // crossings that did not continue the tet chain (lost or doubled): must be 0
+    double renderSeconds = 0;  // wall time
+    double renderCpuSeconds = 0; // thread CPU time
+};
+
+class ScanlineRenderer {
+  public:
+    // `cellData`: the scalar is per tetrahedron (constant inside), else per vertex (linear inside).
+    // `sceneRadius` (half the mesh's bounding-box diagonal) places the near plane; every rank must pass the
+    // same value, since it decides which crossings exist.
+    ScanlineRenderer(const Camera &camera, const SegmentIntegrator &integrator, bool cellData, double sceneRadius);
+
+    // Renders the pixels of `region` into `image` (which has the camera's full size); pixels outside the
+    // region are untouched. `triangles` may hold any subset of the faces that includes every face covering
+    // a pixel centre of the region. `showProgress` draws a progress bar on a terminal.
+    RenderStats render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
+                       bool showProgress = false) const;
+
+  private:
+    const Camera &camera_;
+    const SegmentIntegrator &integrator_;
+    bool cellData_;
+    TriangleSetup setup_;
+};
+
+} // namespace tetscan
