@@ -1,15 +1,12 @@
 # One GoogleTest executable per tests/*_test.cpp; ctest sees every TEST through gtest_discover_tests.
 # Tests that need ../shared/data skip with a message when it is absent (TETSCAN_SHARED_DATA).
 find_package(GTest REQUIRED)
-find_package(rapidcheck QUIET)
+find_package(rapidcheck REQUIRED)
 include(GoogleTest)
 
 file(GLOB TETSCAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TETSCAN_TEST_LIBS tetscan_parallel tetscan_render tetscan_validation tetscan_oracle tetscan_io tetscan_scene
-    tetscan_mesh tetscan_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
-if(rapidcheck_FOUND)
-  list(APPEND TETSCAN_TEST_LIBS rapidcheck rapidcheck_gtest)
-endif()
+    tetscan_mesh tetscan_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json rapidcheck rapidcheck_gtest)
 
 foreach(src ${TETSCAN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -1,6 +1,10 @@
-# Argument parsing and subcommands only.
+# Argument parsing and subcommands. Everything but main.cpp is a library, so tools (benchmarks) can reuse
+# the scene loading of the command line.
 file(GLOB TETSCAN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(tetscan ${TETSCAN_CLI_SOURCES})
-target_link_libraries(tetscan PRIVATE tetscan_parallel tetscan_render tetscan_validation tetscan_oracle tetscan_io
-                                      tetscan_scene tetscan_mesh tetscan_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+list(REMOVE_ITEM TETSCAN_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(tetscan_cli STATIC ${TETSCAN_CLI_SOURCES})
+target_link_libraries(tetscan_cli PUBLIC tetscan_parallel tetscan_render tetscan_validation tetscan_oracle tetscan_io
+                                         tetscan_scene tetscan_mesh tetscan_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(tetscan main.cpp)
+target_link_libraries(tetscan PRIVATE tetscan_cli)
 install(TARGETS tetscan RUNTIME DESTINATION bin)

@@ -4,14 +4,14 @@
 #include "core/cpu_timer.h"
 #include "core/error.h"
 #include "io/image_io.h"
-#include "mesh/face_table.h"
-#include "render/render_triangle.h"
+#include "render/frame_setup.h"
 #include "render/scanline_renderer.h"
 #include "scene/integrator.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <unistd.h>
@@ -28,8 +28,31 @@ struct RenderOptions {
     std::string statsPath;
 };
 
-void writeStats(const std::string &path, const RenderOptions &o, const Camera &camera, const TetMesh &mesh,
-                size_t triangles, const RenderStats &rs, const nlohmann::json &phases) {
+// The camera and transfer function actually used, so a run can be reproduced (and compared with other
+// renderers by tools/bench_render.py) even when they were chosen automatically.
+nlohmann::json sceneJson(const Scene &scene) {
+    const ViewSpec &v = scene.camera->view();
+    nlohmann::json view = {{"eye", {v.eye.x, v.eye.y, v.eye.z}},
+                           {"target", {v.target.x, v.target.y, v.target.z}},
+                           {"up", {v.up.x, v.up.y, v.up.z}}};
+    if (v.projection == Projection::Perspective) {
+        view["projection"] = "perspective";
+        view["fov_y_deg"] = v.fovYDeg;
+    } else {
+        view["projection"] = "orthographic";
+        view["height"] = v.orthoHeight;
+    }
+    nlohmann::json rgb = nlohmann::json::array(), alpha = nlohmann::json::array();
+    for (const ColorPoint &c : scene.tf->colorPoints()) rgb.insert(rgb.end(), {c.s, c.r, c.g, c.b});
+    for (const OpacityPoint &o : scene.tf->opacityPoints()) alpha.insert(alpha.end(), {o.s, o.alpha, 0.5, 0.0});
+    nlohmann::json tf = {{"RGBPoints", rgb}, {"Points", alpha}, {"unit_distance", scene.tf->unitDistance()}};
+    return {{"view", view}, {"transfer_function", tf}, {"field", scene.scalar.name}};
+}
+
+void writeStats(const std::string &path, const RenderOptions &o, const Scene &scene, size_t triangles,
+                const RenderStats &rs, const nlohmann::json &phases) {
+    const Camera &camera = *scene.camera;
+    const TetMesh &mesh = scene.mesh;
     nlohmann::json j;
     j["ranks"] = 1;
     j["scheme"] = o.scheme;
@@ -56,6 +79,7 @@ void writeStats(const std::string &path, const RenderOptions &o, const Camera &c
     j["per_rank"] = nlohmann::json::array({rank});
     j["load_balance_estimated_pct"] = 100.0;
     j["load_balance_actual_pct"] = 100.0;
+    j["scene"] = sceneJson(scene);
     j["fragments_per_second"] = rs.renderSeconds > 0 ? double(rs.fragments) / rs.renderSeconds : 0.0;
     const std::string tmp = path + ".tmp" + std::to_string(getpid());
     {
@@ -79,33 +103,32 @@ int runRender(const RenderOptions &o) {
     Scene &scene = loaded.scene;
     const double tRead = wallSeconds();
 
-    FaceTableDefects defects;
-    const FaceTable faces = buildFaceTable(scene.mesh, {}, &defects);
-    if (!defects.ok())
-        throw InputError(o.scene.meshPath, "",
-                         "the mesh is not a valid tetrahedral complex (" + std::to_string(defects.overSharedCount) +
-                             " faces shared by more than two tetrahedra, " + std::to_string(defects.sameSideCount) +
-                             " overlapping neighbours); run `tetscan validate` for details");
-    const std::vector<RenderTriangle> triangles = buildRenderTriangles(scene.mesh, faces, scene.scalar);
+    const FrameSetup frame = setUpFrame(scene);
+    const std::vector<RenderTriangle> &triangles = frame.triangles;
     const double tSetup = wallSeconds();
 
     const Camera &camera = *scene.camera;
     std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator(o.integrator, *scene.tf);
-    const double sceneRadius = 0.5 * scene.mesh.bounds().diagonal();
-    ScanlineRenderer renderer(camera, *integrator, scene.scalar.association == FieldAssociation::Cell, sceneRadius);
+    ScanlineRenderer renderer(camera, *integrator, scene.scalar.association == FieldAssociation::Cell,
+                              frame.sceneRadius);
     Image image(camera.width(), camera.height());
     const RenderStats rs =
         renderer.render(triangles, Region{0, 0, camera.width(), camera.height()}, image, !o.scene.quiet);
     const double tRender = wallSeconds();
 
+    // Like ParaView's "Save Screenshot", a missing output folder is created.
+    const std::filesystem::path parent = std::filesystem::path(o.output).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     writeImage(image, o.output, parseBackground(o.scene.background));
     const double tEnd = wallSeconds();
     if (!o.statsPath.empty()) {
-        nlohmann::json phases = {{"read", loaded.readSeconds}, {"distribute", tSetup - tRead + (tRead - t0 - loaded.readSeconds)},
+        nlohmann::json phases = {{"read", loaded.readSeconds}, {"prepare", tSetup - t0 - loaded.readSeconds},
+                                 {"distribute", 0.0},
                                  {"estimate", 0.0}, {"partition", 0.0}, {"exchange", 0.0},
                                  {"render", tRender - tSetup}, {"gather", 0.0}, {"write", tEnd - tRender},
                                  {"total", tEnd - t0}};
-        writeStats(o.statsPath, o, camera, scene.mesh, triangles.size(), rs, phases);
+        writeStats(o.statsPath, o, scene, triangles.size(), rs, phases);
     }
     if (!o.scene.quiet) std::fprintf(stderr, "tetscan: wrote %s\n", o.output.c_str());
     return kExitSuccess;

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Benchmark one-rank rendering on a dataset from named views, against VTK's
+vtkUnstructuredGridVolumeRayCastMapper in the same run when python3-vtk9 and xvfb-run are installed.
+
+Prints JSON (per view: median frame time of the render phase, fragments, fragments per second, phases,
+VTK's median frame time and the ratio) and draws a bar chart.
+
+  tools/bench_render.py ../shared/data/bluntfin/bluntfin_tets.vtk --size 512x512 --frames 3 \
+      --integrator accurate --json out/bench-bluntfin.json --plot out/bench-bluntfin.png
+"""
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Named views around the auto-framed bounding box: (azimuth, elevation, zoom) as `tetscan render` takes them.
+VIEWS = {"front": (0, 0, 1), "oblique": (30, 20, 1.2), "side": (90, 10, 1), "close": (20, 10, 2.5)}
+
+
+def run_tetscan(binary, mesh, view, args, stats_path, image_path):
+    az, el, zoom = VIEWS[view]
+    cmd = [binary, "render", mesh, "-o", image_path, "--size", args.size, "--azimuth", str(az),
+           "--elevation", str(el), "--zoom", str(zoom), "--integrator", args.integrator, "--stats", stats_path,
+           "--quiet"]
+    if args.tf:
+        cmd += ["--tf", args.tf]
+    if args.field:
+        cmd += ["--field", args.field]
+    subprocess.run(cmd, check=True)
+    return json.load(open(stats_path))
+
+
+def vtk_available():
+    if shutil.which("xvfb-run") is None:
+        return False
+    return subprocess.run([sys.executable, "-c", "import vtk"], capture_output=True).returncode == 0
+
+
+def run_vtk(mesh, stats_path, frames, image_path):
+    cmd = ["xvfb-run", "-a", sys.executable, os.path.join(ROOT, "tools", "vtk_raycast.py"), mesh, stats_path,
+           "--frames", str(frames), "--out", image_path]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mesh")
+    ap.add_argument("--views", default="front,oblique,side")
+    ap.add_argument("--size", default="512x512")
+    ap.add_argument("--frames", type=int, default=3)
+    ap.add_argument("--integrator", default="accurate")
+    ap.add_argument("--tf")
+    ap.add_argument("--field")
+    ap.add_argument("--binary", default=os.path.join(ROOT, "build", "src", "cli", "tetscan"))
+    ap.add_argument("--no-vtk", action="store_true")
+    ap.add_argument("--json")
+    ap.add_argument("--plot")
+    args = ap.parse_args()
+
+    use_vtk = not args.no_vtk and vtk_available() and args.mesh.endswith(".vtk")
+    tmp = tempfile.mkdtemp(prefix="tetscan-bench-")
+    results = []
+    for view in args.views.split(","):
+        runs = []
+        for k in range(args.frames):
+            stats_path = os.path.join(tmp, f"{view}-{k}.json")
+            runs.append(run_tetscan(args.binary, args.mesh, view, args, stats_path, os.path.join(tmp, f"{view}.png")))
+        render_s = statistics.median(r["phases_s"]["render"] for r in runs)
+        cpu_s = statistics.median(r["per_rank"][0]["render_cpu_s"] for r in runs)
+        fragments = runs[0]["per_rank"][0]["fragments"]
+        entry = {"view": view, "azimuth_elevation_zoom": VIEWS[view], "render_s_median": render_s,
+                 "render_cpu_s_median": cpu_s, "total_s_median": statistics.median(r["phases_s"]["total"] for r in runs),
+                 "fragments": fragments, "fragments_per_second": fragments / render_s if render_s > 0 else 0,
+                 "pixels": runs[0]["per_rank"][0]["pixels"], "phases_s": runs[len(runs) // 2]["phases_s"]}
+        if use_vtk:
+            v = run_vtk(args.mesh, stats_path, args.frames, os.path.join(tmp, f"{view}-vtk.png"))
+            entry["vtk"] = v
+            entry["speedup_vs_vtk"] = v["median_s"] / render_s if render_s > 0 else None
+        results.append(entry)
+        print(json.dumps(entry), file=sys.stderr)
+    report = {"mesh": args.mesh, "size": args.size, "integrator": args.integrator, "frames": args.frames,
+              "vtk_compared": use_vtk, "cores": os.cpu_count(), "views": results}
+    text = json.dumps(report, indent=2)
+    print(text)
+    if args.json:
+        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
+        open(args.json, "w").write(text + "\n")
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        names = [r["view"] for r in results]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        xs = range(len(names))
+        ax.bar([x - 0.2 for x in xs], [r["render_s_median"] for r in results], 0.4, label="tetscan (1 rank, 1 core)")
+        if use_vtk:
+            ax.bar([x + 0.2 for x in xs], [r["vtk"]["median_s"] for r in results], 0.4,
+                   label="VTK UG ray cast mapper (all cores)")
+        ax.set_xticks(list(xs))
+        ax.set_xticklabels(names)
+        ax.set_ylabel("render time per frame [s]")
+        ax.set_title(f"{os.path.basename(args.mesh)} {args.size} {args.integrator}")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(args.plot, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
