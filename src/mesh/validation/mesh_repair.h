@@ -16,10 +16,11 @@ struct RepairReport {
     uint64_t reoriented = 0;
     uint64_t droppedZeroVolume = 0;
     uint64_t droppedRepeatedVertex = 0;
+    uint64_t droppedNonFinite = 0; // tets touching a NaN/Inf vertex (readers reject those; built meshes may not)
     uint64_t unusedVertices = 0;
     std::vector<uint64_t> firstReoriented;   // original tet ids, at most 8
     std::vector<uint64_t> firstDropped;      // original tet ids, at most 8
-    bool changed() const { return reoriented || droppedZeroVolume || droppedRepeatedVertex; }
+    bool changed() const { return reoriented || droppedZeroVolume || droppedRepeatedVertex || droppedNonFinite; }
     // One line per kind of repair, e.g. "re-oriented 12,924 inverted tetrahedra (first: 0, 1, 2)".
     std::vector<std::string> messages() const;
 };
