@@ -50,6 +50,7 @@ add_subdirectory(src/render)
 add_subdirectory(src/parallel)
 add_subdirectory(oracle)
 add_subdirectory(src/cli)
+add_subdirectory(tools)
 
 if(TETSCAN_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,87 @@
+// The "accurate" integrator (the default; SPEC section 4): the exact emission-absorption integral of a
+// segment, evaluated piece by piece of the transfer function, within a derived error bound.
+//
+// Also holds TransferFunctionTable, the per-piece linear coefficients that both production
+// integrators use instead of searching the control-point lists for every sample.
+// The derivation of every formula and bound is in docs/integrators.md.
+#pragma once
+
+#include "scene/integrator.h"
+#include "scene/transfer_function.h"
+
+#include <vector>
+
+namespace tetscan {
+
+// One interval of the scalar on which opacity and colour are both linear and opacity stays on one side
+// of the clamp kMaxOpacity (so the clamped opacity is linear too). Values are evaluated from `sOrigin`,
+// the left end of the interval between two control points that the piece lies in, so that the two
+// pieces a clamp crossing cuts from one interval evaluate with identical arithmetic.
+struct TransferFunctionPiece {
+    double sOrigin = 0;
+    double alpha0 = 0, alphaSlope = 0;
+    double rgb0[3] = {0, 0, 0}, rgbSlope[3] = {0, 0, 0};
+};
+
+class TransferFunctionTable {
+  public:
+    explicit TransferFunctionTable(const TransferFunction &tf);
+
+    // Piece k covers [boundary(k-1), boundary(k)); piece 0 and the last extend to -inf and +inf with the
+    // end values (the maps are constant beyond their end points).
+    int pieceCount() const { return int(pieces_.size()); }
+    int pieceIndex(double s) const;
+    const std::vector<double> &boundaries() const { return boundaries_; }
+    const TransferFunctionPiece &piece(int k) const { return pieces_[size_t(k)]; }
+
+    // Opacity (already clamped to [0, kMaxOpacity]) and colour of piece k at scalar s.
+    double opacity(int k, double s) const {
+        const TransferFunctionPiece &p = pieces_[size_t(k)];
+        const double a = p.alpha0 + p.alphaSlope * (s - p.sOrigin);
+        return a < 0 ? 0 : (a > kMaxOpacity ? kMaxOpacity : a);
+    }
+    void color(int k, double s, double rgb[3]) const {
+        const TransferFunctionPiece &p = pieces_[size_t(k)];
+        const double ds = s - p.sOrigin;
+        for (int c = 0; c < 3; ++c) rgb[c] = p.rgb0[c] + p.rgbSlope[c] * ds;
+    }
+    double unitDistance() const { return unitDistance_; }
+
+  private:
+    std::vector<double> boundaries_;
+    std::vector<TransferFunctionPiece> pieces_;
+    double unitDistance_;
+};
+
+// The tolerance the accurate integrator guarantees: the colour of every segment is within
+// kAccurateRelativeError * A_seg of the exact integral (A_seg the segment's opacity), so a whole pixel,
+// whatever its number of segments, is within kAccurateRelativeError per channel (the weights
+// transmittance * A_seg of the segments sum to the pixel opacity, at most 1). Its size: 1e-7 is the
+// oracle's own accuracy (SPEC section 4), three orders below the 1e-4 the renderer promises, leaving
+// the rest of that budget to the geometry (float interpolation of depths and scalars).
+constexpr double kAccurateRelativeError = 1e-7;
+
+class AccurateIntegrator final : public SegmentIntegrator {
+  public:
+    explicit AccurateIntegrator(const TransferFunction &tf);
+    void addSegment(double sFront, double sBack, double length, Rgba &acc) const override;
+    std::string name() const override { return "accurate"; }
+
+    // What one segment cost: for tests (the bound picks low orders in the common case) and the benchmark.
+    struct Work {
+        int pieces = 0;    // pieces of the transfer function crossed with non-zero opacity
+        int subPieces = 0; // sub-pieces integrated by Gauss-Legendre quadrature
+        int maxOrder = 0;  // highest Gauss-Legendre order used, 0 if every piece had a closed form
+    };
+    // The segment's own premultiplied colour and opacity (what addSegment composites behind `acc`).
+    // Returns false, leaving `out` untouched, when the segment contributes exactly nothing.
+    bool segmentColor(double sFront, double sBack, double length, Rgba &out, Work *work = nullptr) const;
+
+  private:
+    struct PieceState;
+    void integratePiece(int k, double s1, double s2, double lengthPerScalar, PieceState &state) const;
+
+    TransferFunctionTable table_;
+};
+
+} // namespace tetscan

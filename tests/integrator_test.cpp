@@ -1,0 +1,423 @@
+// The production integrators against closed forms and against a long-double reference written here,
+// independent of the implementation (its own map evaluation, its own quadrature nodes).
+#include "core/error.h"
+#include "scene/accurate_integrator.h"
+#include "scene/integrator.h"
+#include "scene/midpoint_integrator.h"
+#include "scene/transfer_function.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <random>
+#include <vector>
+
+namespace tetscan {
+namespace {
+
+using Real = long double;
+
+// ---- The reference: piecewise-linear maps in long double, adaptive Gauss-Legendre (below).
+struct ReferenceTf {
+    std::vector<ColorPoint> colors;
+    std::vector<OpacityPoint> opacities;
+    Real unit;
+    explicit ReferenceTf(const TransferFunction &tf)
+        : colors(tf.colorPoints()), opacities(tf.opacityPoints()), unit(tf.unitDistance()) {}
+
+    template <typename P, typename F> static Real interpolate(const std::vector<P> &pts, Real s, F value) {
+        if (s <= pts.front().s) return value(pts.front());
+        if (s >= pts.back().s) return value(pts.back());
+        size_t k = 0;
+        while (k + 1 < pts.size() && pts[k + 1].s <= s) ++k;
+        const P &a = pts[k], &b = pts[k + 1];
+        return value(a) + (s - Real(a.s)) / (Real(b.s) - Real(a.s)) * (value(b) - value(a));
+    }
+    Real alpha(Real s) const {
+        return std::min<Real>(interpolate(opacities, s, [](const OpacityPoint &p) { return Real(p.alpha); }),
+                              Real(kMaxOpacity));
+    }
+    Real tau(Real s) const { return -std::log1p(-alpha(s)) / unit; }
+    Real color(Real s, int c) const {
+        return interpolate(colors, s, [c](const ColorPoint &p) { return Real(c == 0 ? p.r : c == 1 ? p.g : p.b); });
+    }
+    // Scalars where the integrand is not smooth: control points and clamp crossings.
+    std::vector<Real> kinks() const {
+        std::vector<Real> k;
+        for (const auto &c : colors) k.push_back(c.s);
+        for (size_t i = 0; i < opacities.size(); ++i) {
+            k.push_back(opacities[i].s);
+            if (i + 1 < opacities.size()) {
+                const Real a0 = opacities[i].alpha, a1 = opacities[i + 1].alpha, m = Real(kMaxOpacity);
+                if ((a0 - m) * (a1 - m) < 0)
+                    k.push_back(opacities[i].s + (m - a0) / (a1 - a0) * (Real(opacities[i + 1].s) - opacities[i].s));
+            }
+        }
+        return k;
+    }
+};
+
+struct Gauss {
+    std::vector<Real> x, w;
+    explicit Gauss(int n) {
+        for (int i = 0; i < n; ++i) {
+            Real z = std::cos(3.14159265358979323846264L * (i + 0.75L) / (n + 0.5L)), dp = 0;
+            for (int it = 0; it < 60; ++it) {
+                Real p0 = 1, p1 = z;
+                for (int k = 2; k <= n; ++k) {
+                    Real p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+                    p0 = p1, p1 = p2;
+                }
+                dp = n * (z * p1 - p0) / (z * z - 1);
+                z -= p1 / dp;
+            }
+            x.push_back(z);
+            w.push_back(2 / ((1 - z * z) * dp * dp));
+        }
+    }
+};
+
+struct RefResult {
+    Real rgb[3] = {0, 0, 0}, a = 0;
+};
+
+// Adaptive: an interval is accepted when one 12-point Gauss-Legendre rule over it and one over each half
+// agree to 1e-16 (colour and depth); otherwise each half is refined, front half first so that the depth
+// in front of every node is known. The depth from the interval start to a node has its own rule.
+struct RefInterval {
+    Real rgb[3] = {0, 0, 0}, depth = 0;
+};
+
+RefResult referenceSegment(const ReferenceTf &tf, double sF, double sB, double length) {
+    static const Gauss gauss(12);
+    const Real kAccept = 1e-16L; // far below the 1e-7 the integrator is checked against
+    auto scalarAt = [&](Real t) { return sF + (Real(sB) - sF) * (t / length); };
+    auto depthOver = [&](Real t0, Real t1) {
+        const Real h = (t1 - t0) / 2, m = (t1 + t0) / 2;
+        Real sum = 0;
+        for (size_t p = 0; p < gauss.x.size(); ++p) sum += gauss.w[p] * tf.tau(scalarAt(m + h * gauss.x[p]));
+        return h * sum;
+    };
+    auto once = [&](Real t0, Real t1, Real depthFront) {
+        RefInterval r;
+        const Real h = (t1 - t0) / 2, m = (t1 + t0) / 2;
+        for (size_t q = 0; q < gauss.x.size(); ++q) {
+            const Real t = m + h * gauss.x[q], s = scalarAt(t);
+            const Real weight = h * gauss.w[q] * tf.tau(s) * std::exp(-(depthFront + depthOver(t0, t)));
+            for (int ch = 0; ch < 3; ++ch) r.rgb[ch] += weight * tf.color(s, ch);
+        }
+        r.depth = depthOver(t0, t1);
+        return r;
+    };
+    std::function<RefInterval(Real, Real, Real, const RefInterval &, int)> refine =
+        [&](Real t0, Real t1, Real depthFront, const RefInterval &whole, int level) {
+            const Real tm = (t0 + t1) / 2;
+            const RefInterval front = once(t0, tm, depthFront);
+            const RefInterval back = once(tm, t1, depthFront + front.depth);
+            RefInterval both;
+            Real diff = std::fabs(front.depth + back.depth - whole.depth);
+            for (int ch = 0; ch < 3; ++ch) {
+                both.rgb[ch] = front.rgb[ch] + back.rgb[ch];
+                diff = std::max(diff, std::fabs(both.rgb[ch] - whole.rgb[ch]));
+            }
+            both.depth = front.depth + back.depth;
+            if (diff < kAccept || level > 60) return both;
+            const RefInterval f = refine(t0, tm, depthFront, front, level + 1);
+            const RefInterval b = refine(tm, t1, depthFront + f.depth, back, level + 1);
+            for (int ch = 0; ch < 3; ++ch) both.rgb[ch] = f.rgb[ch] + b.rgb[ch];
+            both.depth = f.depth + b.depth;
+            return both;
+        };
+
+    std::vector<Real> cuts = {0, Real(length)};
+    if (sF != sB)
+        for (Real k : tf.kinks()) {
+            const Real t = (k - sF) / (Real(sB) - sF) * length;
+            if (t > 0 && t < length) cuts.push_back(t);
+        }
+    std::sort(cuts.begin(), cuts.end());
+    RefResult r;
+    Real depth = 0;
+    for (size_t c = 0; c + 1 < cuts.size(); ++c) {
+        const RefInterval whole = once(cuts[c], cuts[c + 1], depth);
+        const RefInterval got = refine(cuts[c], cuts[c + 1], depth, whole, 0);
+        for (int ch = 0; ch < 3; ++ch) r.rgb[ch] += got.rgb[ch];
+        depth += got.depth;
+    }
+    r.a = -std::expm1(-depth);
+    return r;
+}
+
+double maxChannelError(const Rgba &got, const RefResult &want) {
+    return double(std::max({std::fabs(got.r - want.rgb[0]), std::fabs(got.g - want.rgb[1]),
+                            std::fabs(got.b - want.rgb[2]), std::fabs(got.a - want.a)}));
+}
+
+Rgba segmentOf(const SegmentIntegrator &integrator, double sF, double sB, double length) {
+    Rgba acc;
+    integrator.addSegment(sF, sB, length, acc);
+    return acc;
+}
+
+TransferFunction rampTf(double unit = 1.0) {
+    return TransferFunction({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.0}, {1, 0.8}}, unit);
+}
+
+// A random map with 2 to 7 points per list, steps included, on [0, 1].
+TransferFunction randomTf(std::mt19937_64 &rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    auto scalars = [&](int n) {
+        std::vector<double> s(static_cast<size_t>(n));
+        for (double &v : s) v = u(rng);
+        std::sort(s.begin(), s.end());
+        if (n > 2 && u(rng) < 0.3) s[1] = s[2]; // a step
+        return s;
+    };
+    std::uniform_int_distribution<int> count(2, 7);
+    std::vector<ColorPoint> colors;
+    for (double s : scalars(count(rng))) colors.push_back({s, u(rng), u(rng), u(rng)});
+    std::vector<OpacityPoint> opacities;
+    for (double s : scalars(count(rng))) {
+        double a = u(rng);
+        if (u(rng) < 0.15) a = 0;
+        if (u(rng) < 0.1) a = 1;
+        opacities.push_back({s, a});
+    }
+    return TransferFunction(colors, opacities, std::exp(std::uniform_real_distribution<double>(-2, 1)(rng)));
+}
+
+// ---- Closed forms --------------------------------------------------------------------------------
+TEST(Integrator, HomogeneousSlabMatchesClosedForm) {
+    const TransferFunction tf = rampTf(0.5);
+    for (const char *name : {"accurate", "midpoint"}) {
+        auto integ = makeIntegrator(name, tf);
+        for (double s : {-1.0, 0.0, 0.3, 0.77, 1.0, 2.0})
+            for (double length : {1e-6, 0.01, 0.4, 3.0}) {
+                const Rgba got = segmentOf(*integ, s, s, length);
+                double c[3];
+                tf.color(s, c);
+                const double alpha = 1 - std::exp(-tf.extinction(s) * length);
+                // Both are exact here; 4 ulps of a value in [0, 1] cover the differently ordered arithmetic.
+                const double tol = 4 * 2.2e-16;
+                EXPECT_NEAR(got.a, alpha, tol) << name << " s=" << s << " L=" << length;
+                EXPECT_NEAR(got.r, c[0] * alpha, tol);
+                EXPECT_NEAR(got.g, c[1] * alpha, tol);
+                EXPECT_NEAR(got.b, c[2] * alpha, tol);
+            }
+    }
+}
+
+TEST(Integrator, LinearFieldThroughOneLinearPieceMatchesReference) {
+    const TransferFunction tf = rampTf();
+    const ReferenceTf ref(tf);
+    AccurateIntegrator accurate(tf);
+    for (double length : {0.01, 0.3, 1.0, 4.0}) {
+        const Rgba got = segmentOf(accurate, 0.2, 0.9, length);
+        const RefResult want = referenceSegment(ref, 0.2, 0.9, length);
+        EXPECT_LE(maxChannelError(got, want), kAccurateRelativeError * double(want.a)) << "L=" << length;
+        // And back to front along the same line: a different integral, equally exact.
+        const Rgba back = segmentOf(accurate, 0.9, 0.2, length);
+        const RefResult wantBack = referenceSegment(ref, 0.9, 0.2, length);
+        EXPECT_LE(maxChannelError(back, wantBack), kAccurateRelativeError * double(wantBack.a));
+        EXPECT_NEAR(back.a, got.a, 1e-15); // opacity does not depend on the direction
+    }
+}
+
+TEST(Integrator, LinearOpacityDepthHasClosedForm) {
+    // Opacity 0 -> a over the segment, constant colour: A = 1 - exp(-L/u * ((1-a) ln(1-a) + a) / a).
+    const double a = 0.6, u = 0.7, length = 1.3;
+    const TransferFunction tf({{0, 0.25, 0.5, 0.75}}, {{0, 0.0}, {1, a}}, u);
+    AccurateIntegrator accurate(tf);
+    const Rgba got = segmentOf(accurate, 0, 1, length);
+    const double depth = length / u * ((1 - a) * std::log(1 - a) + a) / a;
+    const double alpha = 1 - std::exp(-depth);
+    EXPECT_NEAR(got.a, alpha, 1e-15);
+    EXPECT_NEAR(got.r, 0.25 * alpha, 1e-15);
+    EXPECT_NEAR(got.b, 0.75 * alpha, 1e-15);
+}
+
+TEST(Integrator, SegmentCrossingSeveralBreakpointsAndASteps) {
+    // Five opacity points with a step at 0.5, colours with their own breakpoints, scalars beyond both ends.
+    const TransferFunction tf({{0.1, 1, 0, 0}, {0.35, 0, 1, 0}, {0.8, 0, 0, 1}},
+                              {{0, 0.05}, {0.25, 0.4}, {0.5, 0.1}, {0.5, 0.9}, {0.75, 0.3}, {1, 0.6}}, 0.5);
+    const ReferenceTf ref(tf);
+    AccurateIntegrator accurate(tf);
+    MidpointIntegrator midpoint(tf);
+    for (auto [sF, sB] : {std::pair{-0.5, 1.5}, std::pair{1.5, -0.5}, std::pair{0.3, 0.7}, std::pair{0.5, 0.2}}) {
+        const RefResult want = referenceSegment(ref, sF, sB, 0.8);
+        const Rgba got = segmentOf(accurate, sF, sB, 0.8);
+        AccurateIntegrator::Work work;
+        Rgba own;
+        ASSERT_TRUE(accurate.segmentColor(sF, sB, 0.8, own, &work));
+        EXPECT_GE(work.pieces, 3) << "the segment crosses several pieces";
+        EXPECT_LE(maxChannelError(got, want), kAccurateRelativeError * double(want.a)) << sF << " -> " << sB;
+        // The paper's one sample cannot see the breakpoints: its error here is large.
+        EXPECT_GT(maxChannelError(segmentOf(midpoint, sF, sB, 0.8), want), 1e-3);
+    }
+}
+
+TEST(Integrator, ZeroOpacityLeavesThePixelUnchangedBitForBit) {
+    const TransferFunction transparent({{0, 1, 1, 1}, {1, 0, 0, 0}}, {{0, 0.0}, {1, 0.0}}, 1.0);
+    // Zero on [0, 0.4], non-zero beyond: a segment inside the zero part contributes nothing either.
+    const TransferFunction partly({{0, 1, 1, 1}, {1, 0, 0, 0}}, {{0, 0.0}, {0.4, 0.0}, {1, 0.9}}, 1.0);
+    for (const char *name : {"accurate", "midpoint"})
+        for (const TransferFunction *tf : {&transparent, &partly}) {
+            auto integ = makeIntegrator(name, *tf);
+            Rgba acc{0.1, -0.0, 0.3, 0.25}, before = acc;
+            integ->addSegment(0.0, 0.4, 2.0, acc);
+            integ->addSegment(0.4, 0.0, 5.0, acc);
+            integ->addSegment(0.2, 0.2, 1.0, acc);
+            integ->addSegment(-3.0, 0.1, 1.0, acc);
+            EXPECT_EQ(std::memcmp(&acc, &before, sizeof acc), 0) << name;
+        }
+}
+
+TEST(Integrator, ZeroLengthContributesNothing) {
+    const TransferFunction tf = rampTf();
+    for (const char *name : {"accurate", "midpoint"}) {
+        auto integ = makeIntegrator(name, tf);
+        Rgba acc{0.2, 0.3, 0.4, 0.5}, before = acc;
+        integ->addSegment(0.1, 0.9, 0.0, acc);
+        integ->addSegment(0.5, 0.5, 0.0, acc);
+        EXPECT_EQ(std::memcmp(&acc, &before, sizeof acc), 0) << name;
+    }
+}
+
+TEST(Integrator, OpacityOneIsClampedAndFinite) {
+    const double u = 2.0;
+    const TransferFunction opaque({{0, 0.5, 0.6, 0.7}}, {{0, 1.0}, {1, 1.0}}, u);
+    AccurateIntegrator accurate(opaque);
+    for (double length : {u, 10 * u}) {
+        const Rgba got = segmentOf(accurate, 0.1, 0.9, length);
+        const double alpha = 1 - std::pow(1 - kMaxOpacity, length / u); // tau = -ln(1e-6) / u
+        EXPECT_NEAR(got.a, alpha, 1e-15);
+        EXPECT_NEAR(got.g, 0.6 * alpha, 1e-15);
+    }
+    // A ramp into the clamp: opacity crosses 1 - 1e-6 inside the segment, colour varies.
+    const TransferFunction ramp({{0, 1, 0, 0}, {1, 0, 0, 1}}, {{0, 0.9}, {1, 1.0}}, 0.05);
+    const ReferenceTf ref(ramp);
+    AccurateIntegrator rampIntegrator(ramp);
+    for (auto [sF, sB] : {std::pair{0.9, 1.0}, std::pair{1.0, 0.0}, std::pair{0.99999, 0.999999}}) {
+        const RefResult want = referenceSegment(ref, sF, sB, 0.3);
+        const Rgba got = segmentOf(rampIntegrator, sF, sB, 0.3);
+        EXPECT_TRUE(std::isfinite(got.r) && std::isfinite(got.a));
+        EXPECT_LE(maxChannelError(got, want), kAccurateRelativeError * double(want.a)) << sF << " -> " << sB;
+    }
+}
+
+TEST(Integrator, ManySmallSegmentsCompositeToOneLong) {
+    const TransferFunction tf({{0, 0.1, 0.2, 0.9}, {0.5, 0.9, 0.9, 0.2}, {1, 0.9, 0.5, 0.1}},
+                              {{0, 0.1}, {0.6, 0.7}, {1, 0.3}}, 0.4);
+    for (const char *name : {"accurate"}) {
+        auto integ = makeIntegrator(name, tf);
+        const double sF = 0.05, sB = 0.95, length = 1.7;
+        const Rgba whole = segmentOf(*integ, sF, sB, length);
+        Rgba acc;
+        const int n = 1000;
+        for (int i = 0; i < n; ++i) {
+            const double s0 = sF + (sB - sF) * i / n, s1 = sF + (sB - sF) * (i + 1) / n;
+            integ->addSegment(s0, s1, length / n, acc);
+        }
+        EXPECT_NEAR(acc.r, whole.r, 1e-6);
+        EXPECT_NEAR(acc.g, whole.g, 1e-6);
+        EXPECT_NEAR(acc.b, whole.b, 1e-6);
+        EXPECT_NEAR(acc.a, whole.a, 1e-6);
+    }
+}
+
+TEST(Integrator, RandomSegmentsStayWithinTheBoundAndMidpointErrorIsReported) {
+    std::mt19937_64 rng(20240611);
+    std::uniform_real_distribution<double> u(0, 1);
+    double worstAccurate = 0, worstRelative = 0, worstMidpoint = 0;
+    const int kTfs = 60, kSegments = 50; // 3000 segments
+    for (int t = 0; t < kTfs; ++t) {
+        const TransferFunction tf = randomTf(rng);
+        const ReferenceTf ref(tf);
+        AccurateIntegrator accurate(tf);
+        MidpointIntegrator midpoint(tf);
+        for (int i = 0; i < kSegments; ++i) {
+            const double sF = u(rng) * 1.4 - 0.2, sB = (u(rng) < 0.1) ? sF : u(rng) * 1.4 - 0.2;
+            const double length = std::exp(std::uniform_real_distribution<double>(-6, 1.5)(rng));
+            const RefResult want = referenceSegment(ref, sF, sB, length);
+            const double errAccurate = maxChannelError(segmentOf(accurate, sF, sB, length), want);
+            worstAccurate = std::max(worstAccurate, errAccurate);
+            if (want.a > 0) worstRelative = std::max(worstRelative, errAccurate / double(want.a));
+            worstMidpoint = std::max(worstMidpoint, maxChannelError(segmentOf(midpoint, sF, sB, length), want));
+            // The documented guarantee, plus a few ulps of rounding in the closed forms.
+            ASSERT_LE(errAccurate, kAccurateRelativeError * double(want.a) + 1e-14)
+                << "tf " << t << " segment " << sF << " -> " << sB << " L=" << length;
+        }
+    }
+    std::printf("[ measured ] accurate: max error %.3g (max %.3g of the segment opacity); midpoint: max error %.3g\n",
+                worstAccurate, worstRelative, worstMidpoint);
+    EXPECT_LE(worstAccurate, 1e-6);
+    EXPECT_GT(worstMidpoint, 100 * worstAccurate);
+}
+
+TEST(Integrator, PixelOfThousandsOfSegmentsWithin1e6OfReference) {
+    std::mt19937_64 rng(7);
+    const TransferFunction tf = randomTf(rng);
+    const ReferenceTf ref(tf);
+    AccurateIntegrator accurate(tf);
+    // A ray through 3000 cells of a smooth field: segment ends share scalars.
+    Rgba acc;
+    Real refRgb[3] = {0, 0, 0}, refA = 0;
+    double s = 0.5;
+    std::normal_distribution<double> step(0, 0.02);
+    for (int i = 0; i < 3000; ++i) {
+        const double next = std::clamp(s + step(rng), -0.1, 1.1), length = 0.002;
+        accurate.addSegment(s, next, length, acc);
+        const RefResult seg = referenceSegment(ref, s, next, length);
+        for (int c = 0; c < 3; ++c) refRgb[c] += (1 - refA) * seg.rgb[c];
+        refA += (1 - refA) * seg.a;
+        s = next;
+    }
+    EXPECT_NEAR(acc.r, double(refRgb[0]), 1e-6);
+    EXPECT_NEAR(acc.g, double(refRgb[1]), 1e-6);
+    EXPECT_NEAR(acc.b, double(refRgb[2]), 1e-6);
+    EXPECT_NEAR(acc.a, double(refA), 1e-6);
+}
+
+TEST(Integrator, CommonCaseUsesALowOrder) {
+    // A thin segment inside one piece: the bound must not demand more than a handful of nodes.
+    const TransferFunction tf = rampTf(1.0);
+    AccurateIntegrator accurate(tf);
+    AccurateIntegrator::Work work;
+    Rgba out;
+    ASSERT_TRUE(accurate.segmentColor(0.40, 0.42, 0.05, out, &work));
+    EXPECT_EQ(work.pieces, 1);
+    EXPECT_EQ(work.subPieces, 1);
+    EXPECT_GE(work.maxOrder, 2);
+    EXPECT_LE(work.maxOrder, 4);
+}
+
+TEST(Integrator, SameInputsGiveSameBits) {
+    std::mt19937_64 rng(3);
+    const TransferFunction tf = randomTf(rng);
+    auto a = makeIntegrator("accurate", tf), b = makeIntegrator("accurate", tf);
+    Rgba x, y;
+    for (int i = 0; i < 100; ++i) {
+        const double s0 = 0.01 * i, s1 = 1 - 0.007 * i;
+        a->addSegment(s0, s1, 0.03, x);
+        b->addSegment(s0, s1, 0.03, y);
+    }
+    EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0);
+}
+
+TEST(Integrator, FactoryKnowsTheNamesAndRejectsOthers) {
+    const TransferFunction tf = rampTf();
+    EXPECT_EQ(std::string(kDefaultIntegrator), "accurate");
+    for (const std::string &name : integratorNames()) EXPECT_EQ(makeIntegrator(name, tf)->name(), name);
+    try {
+        makeIntegrator("simpson", tf);
+        FAIL() << "expected UsageError";
+    } catch (const UsageError &e) {
+        EXPECT_STREQ(e.what(), "unknown integrator \"simpson\" (known: accurate, midpoint)");
+        EXPECT_EQ(e.exitCode(), kExitUsage);
+    }
+}
+
+} // namespace
+} // namespace tetscan

@@ -1,0 +1,11 @@
+# Benchmark drivers (programs that print JSON; never timed assertions in tests).
+add_executable(bench_integrators bench_integrators.cpp)
+target_link_libraries(bench_integrators PRIVATE tetscan_scene)
+
+# generate_default_scene: CGAL Mesh_3 on an implicit domain -> data/default-scene.vtk (docs/default-scene.md).
+# Tools may link heavy dependencies directly.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(generate_default_scene generate_default_scene.cpp)
+  target_link_libraries(generate_default_scene PRIVATE tetscan_mesh tetscan_core CGAL::CGAL)
+endif()

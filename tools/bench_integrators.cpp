@@ -1,0 +1,73 @@
+// bench_integrators: ns per segment of each production integrator, as JSON on stdout.
+//
+// Two workloads: "thin" segments like those of a ray through a fine mesh (one piece of the transfer
+// function, depth about 0.01 to 0.1, the common case the renderer's 50 M fragments/s target is about),
+// and "mixed" segments (random lengths over three decades, crossing breakpoints, some opaque).
+// Usage: bench_integrators [segments]   (default 2,000,000 per workload and integrator)
+#include "core/cpu_timer.h"
+#include "scene/integrator.h"
+#include "scene/transfer_function.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Segment {
+    double sFront, sBack, length;
+};
+
+double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<Segment> &segs, double *checksum) {
+    // Pixels of 100 segments each, as along a ray; best of 5 runs against scheduler noise.
+    double best = 1e300;
+    for (int run = 0; run < 5; ++run) {
+        double sum = 0;
+        const double t0 = tetscan::threadCpuSeconds();
+        for (size_t i = 0; i < segs.size(); i += 100) {
+            tetscan::Rgba acc;
+            const size_t end = std::min(segs.size(), i + 100);
+            for (size_t j = i; j < end; ++j) integ.addSegment(segs[j].sFront, segs[j].sBack, segs[j].length, acc);
+            sum += acc.r + acc.a;
+        }
+        best = std::min(best, (tetscan::threadCpuSeconds() - t0) * 1e9 / double(segs.size()));
+        *checksum = sum;
+    }
+    return best;
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+    const size_t count = argc > 1 ? size_t(std::strtoull(argv[1], nullptr, 10)) : 2000000;
+    // The default map of a field on [0, 1] with unit distance 1 (Cool to Warm, linear opacity ramp).
+    const tetscan::TransferFunction tf = tetscan::defaultTransferFunction(0.0, 1.0, 1.0);
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Segment> thin(count), mixed(count);
+    for (Segment &s : thin) {
+        // Stay within one half of the Cool-to-Warm map (breakpoint at 0.5): one piece.
+        const double base = u(rng) < 0.5 ? 0.02 + 0.45 * u(rng) : 0.52 + 0.45 * u(rng);
+        s = {base, base + 0.02 * (u(rng) - 0.5), 0.02 + 0.1 * u(rng)};
+        s.sBack = std::clamp(s.sBack, base < 0.5 ? 0.01 : 0.51, base < 0.5 ? 0.49 : 0.99);
+    }
+    for (Segment &s : mixed) s = {u(rng) * 1.2 - 0.1, u(rng) * 1.2 - 0.1, std::pow(10.0, -3 + 3 * u(rng))};
+
+    std::printf("{\"segments_per_workload\": %zu, \"results\": [", count);
+    bool first = true;
+    for (const std::string &name : tetscan::integratorNames()) {
+        auto integ = tetscan::makeIntegrator(name, tf);
+        double checkThin = 0, checkMixed = 0;
+        const double thinNs = nsPerSegment(*integ, thin, &checkThin);
+        const double mixedNs = nsPerSegment(*integ, mixed, &checkMixed);
+        std::printf("%s\n  {\"integrator\": \"%s\", \"thin_ns_per_segment\": %.2f, \"mixed_ns_per_segment\": %.2f, "
+                    "\"checksum\": %.6g}",
+                    first ? "" : ",", name.c_str(), thinNs, mixedNs, checkThin + checkMixed);
+        first = false;
+    }
+    std::printf("\n]}\n");
+    return 0;
+}
