@@ -21,6 +21,11 @@ class TextScanner {
         for (size_t i = 0; i < pos_ && i < data_.size(); ++i) line_ += data_[i] == '\n';
     }
 
+    // Scans data[startOffset, data.size()) when the caller already knows that startOffset is on
+    // `startLine`: a part of a larger file (an XML element's text) without recounting the lines before it.
+    TextScanner(std::string_view data, std::string file, size_t startOffset, long long startLine)
+        : data_(data), pos_(startOffset), line_(startLine), file_(std::move(file)) {}
+
     // Skips spaces, tabs, CR and LF (and, if set, comments starting with `commentChar` up to the end of line).
     void skipSpace() {
         while (pos_ < data_.size()) {
@@ -67,6 +72,32 @@ class TextScanner {
             ++line_;
         }
         return data_.substr(start, end - start);
+    }
+
+    // Line-oriented reading (formats with one record per line): skips spaces, tabs and CR (and a
+    // comment) but not the line feed, and says whether another token follows on the current line.
+    bool lineHasMore() {
+        while (pos_ < data_.size()) {
+            char c = data_[pos_];
+            if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+                ++pos_;
+            } else if (commentChar_ && c == commentChar_) {
+                while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
+            } else {
+                return c != '\n';
+            }
+        }
+        return false;
+    }
+    // If the current line has no more tokens, moves past its end and returns true; else returns false
+    // (the caller reports the extra token, with its own context, only then).
+    bool finishLine() {
+        if (lineHasMore()) return false;
+        if (pos_ < data_.size()) {
+            ++pos_;
+            ++line_;
+        }
+        return true;
     }
 
     // `what` names the value for the message ("vertex count", "x of vertex 12").
