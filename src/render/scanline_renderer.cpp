@@ -1,6 +1,8 @@
 #include "render/scanline_renderer.h"
 
+#include "core/check.h"
 #include "core/cpu_timer.h"
+#include "core/huge_page_allocator.h"
 #include "core/progress.h"
 
 #include <algorithm>
@@ -96,6 +98,18 @@ ScanlineRenderer::ScanlineRenderer(const Camera &camera, const SegmentIntegrator
 
 RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
                                      bool showProgress) const {
+    return renderInto(triangles, region, image, 0, 0, showProgress);
+}
+
+RenderStats ScanlineRenderer::renderTile(const std::vector<RenderTriangle> &triangles, Region region, Image &tile,
+                                         bool showProgress) const {
+    TETSCAN_CHECK(region.x0 >= 0 && region.y0 >= 0 && region.x1 <= camera_.width() && region.y1 <= camera_.height());
+    TETSCAN_CHECK(region.empty() || (tile.width == region.x1 - region.x0 && tile.height == region.y1 - region.y0));
+    return renderInto(triangles, region, tile, region.x0, region.y0, showProgress);
+}
+
+RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
+                                         int originX, int originY, bool showProgress) const {
     RenderStats stats;
     const double wall0 = wallSeconds(), cpu0 = threadCpuSeconds();
     region.x0 = std::max(region.x0, 0);
@@ -107,7 +121,7 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
     const int rows = region.y1 - region.y0, cols = region.x1 - region.x0;
 
     // Projection and y-buckets: each screen triangle goes to the bucket of its first scanline in the region.
-    std::vector<ScreenTriangle> screen;
+    std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>> screen;
     screen.reserve(triangles.size());
     std::vector<uint32_t> bucketStart(size_t(rows) + 1, 0);
     {
@@ -122,6 +136,7 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
         for (const ScreenTriangle &st2 : screen) ++bucketStart[size_t(std::max(st2.rowBegin, region.y0) - region.y0)];
     }
     stats.triangles = screen.size();
+    stats.setupCpuSeconds = threadCpuSeconds() - cpu0;
     // Counting sort of the triangles by first row (stable: keeps input order within a bucket).
     std::vector<uint32_t> byRow(screen.size());
     {
@@ -141,7 +156,7 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
     std::vector<Span> spans;
     std::vector<uint32_t> spanOrder;            // spans bucket-sorted by left end
     std::vector<uint32_t> xBucket(size_t(cols) + 1);
-    std::vector<Crossing> zlist, scratch;
+    std::vector<Crossing> zlist;
     const double orthographic = camera_.orthographic();
 
     for (int j = region.y0; j < region.y1; ++j) {
@@ -209,7 +224,7 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
 
         zlist.clear();
         size_t nextSpan = 0;
-        float *row = image.pixel(0, j);
+        float *row = image.pixel(0, j - originY);
         for (int i = region.x0; i < region.x1; ++i) {
             // Empty pixels cost nothing: jump to the next span's start.
             if (zlist.empty()) {
@@ -249,9 +264,9 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
             if (zlist.empty()) continue;
             ++stats.pixels;
 
-            // Walk the crossings front to back. `scratch` is the pixel's order after tie repairs (a copy,
-            // so that the z-list order carried to the next pixel stays the sorted one).
-            scratch.assign(zlist.begin(), zlist.end());
+            // Walk the crossings front to back, after tie repairs (done in place: the next pixel's insertion
+            // sort restores the (t, face id) order, so what it starts from cannot change its result).
+            std::vector<Crossing> &scratch = zlist;
             const size_t m = scratch.size();
             repairTies(scratch, spans);
             double dirLength = 1.0;
@@ -291,7 +306,7 @@ RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangle
                 else
                     integrator_.addSegment(scratch[k].s, scratch[k + 1].s, len, acc);
             }
-            float *out = row + size_t(i) * 4;
+            float *out = row + size_t(i - originX) * 4;
             out[0] = float(acc.r);
             out[1] = float(acc.g);
             out[2] = float(acc.b);

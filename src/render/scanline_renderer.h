@@ -38,6 +38,7 @@ struct RenderStats {
     uint64_t brokenChains = 0; // crossings that did not continue the tet chain (lost or doubled): must be 0
     double renderSeconds = 0;  // wall time
     double renderCpuSeconds = 0; // thread CPU time
+    double setupCpuSeconds = 0;  // of which projection and y-bucketing (thread CPU time)
 };
 
 class ScanlineRenderer {
@@ -52,8 +53,16 @@ class ScanlineRenderer {
     // a pixel centre of the region. `showProgress` draws a progress bar on a terminal.
     RenderStats render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
                        bool showProgress = false) const;
+    // The same into a tile holding only the region's pixels (the MPI renderer's ranks need no full-size
+    // image): `tile` is (x1 - x0) x (y1 - y0) and frame pixel (i, j) is tile pixel (i - x0, j - y0).
+    // `region` must lie inside the image.
+    RenderStats renderTile(const std::vector<RenderTriangle> &triangles, Region region, Image &tile,
+                           bool showProgress = false) const;
 
   private:
+    // Renders `region`; frame pixel (i, j) goes to image pixel (i - originX, j - originY).
+    RenderStats renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image, int originX,
+                           int originY, bool showProgress) const;
     const Camera &camera_;
     const SegmentIntegrator &integrator_;
     bool cellData_;

@@ -19,36 +19,55 @@ bool ScreenTriangle::covers(double px, double py) const {
 bool ScreenTriangle::rowSpan(int j, int colBegin, int colEnd, int &first, int &last) const {
     if (orientation == 0) return false;
     const double yc = j + 0.5;
-    // Estimate the covered x-interval from the edges' crossings of the row's centre line; the exact test
-    // below decides. The row test itself is exact (comparisons of doubles).
-    double xMin = INFINITY, xMax = -INFINITY;
-    for (int k = 0; k < 3; ++k) {
+    // Each edge admits the pixel centres on one side of its crossing x_e with the row: an interval of
+    // columns. The crossing is computed in double; only a centre within the rounding bound of x_e needs the
+    // exact perturbed test, every other one is decided by comparison. The intersection of the three
+    // intervals is the span (coverage along a row is an interval: triangle and sample line are convex).
+    int lo = colBegin, hi = colEnd - 1;
+    for (int k = 0; k < 3 && lo <= hi; ++k) {
         const int n = (k + 1) % 3;
-        const double ya = y[k], yb = y[n];
-        if ((ya - yc) * (yb - yc) > 0) continue;
-        if (ya == yb) {
-            xMin = std::min({xMin, x[k], x[n]});
-            xMax = std::max({xMax, x[k], x[n]});
+        const double ax = x[k], ay = y[k], bx = x[n], by = y[n];
+        if (ay == by) {
+            // Horizontal edge: the same sign for the whole row.
+            if (perturbedEdgeSign(ax, ay, bx, by, 0.5 * (ax + bx), yc) != orientation) return false;
+            continue;
+        }
+        // orient2d(a, b, (px, yc)) = (bx - ax)(yc - ay) - (by - ay)(px - ax) decreases in px iff by > ay;
+        // inside means its sign equals `orientation`, so the inside half-line lies right of x_e iff
+        // orientation * (ay - by) > 0.
+        const double q = (bx - ax) * (yc - ay) / (by - ay);
+        const double xe = ax + q;
+        // Rounding of q (two differences, a product and a quotient, each within eps = 2^-53) and of the sum:
+        // |xe - exact| <= 6 eps (|ax| + |q|); doubled for the pixel-centre arithmetic and rounded up.
+        const double bound = 1.4e-15 * (std::fabs(ax) + std::fabs(q)) + 1e-300;
+        const bool rightSide = (orientation > 0) == (ay > by);
+        auto insideAt = [&](int i) {
+            const double px = i + 0.5;
+            if (px > xe + bound) return rightSide;
+            if (px < xe - bound) return !rightSide;
+            return perturbedEdgeSign(ax, ay, bx, by, px, yc) == orientation;
+        };
+        // Nearest candidate columns to the crossing; clamp to the current interval.
+        const double guess = std::ceil(xe - 0.5);
+        if (rightSide) {
+            // inside for i >= iFirst
+            if (!(guess <= double(hi) + 1)) return false;
+            int i = guess < double(lo) ? lo : int(guess);
+            if (i > lo && insideAt(i - 1)) --i;
+            else if (!insideAt(i)) ++i;
+            lo = std::max(lo, i);
         } else {
-            const double xi = x[k] + (yc - ya) * (x[n] - x[k]) / (yb - ya);
-            xMin = std::min(xMin, xi);
-            xMax = std::max(xMax, xi);
+            // inside for i <= iLast
+            if (!(guess - 1 >= double(lo) - 1)) return false;
+            int i = guess - 1 > double(hi) ? hi : int(guess - 1);
+            if (i < hi && insideAt(i + 1)) ++i;
+            else if (!insideAt(i)) --i;
+            hi = std::min(hi, i);
         }
     }
-    if (!(xMin <= xMax)) return false;
-    // Pixel centres i + 0.5 in [xMin, xMax], widened by one pixel on each side for the estimate's rounding.
-    const double lo = std::max(std::ceil(xMin - 0.5) - 1.0, double(colBegin));
-    const double hi = std::min(std::floor(xMax - 0.5) + 1.0, double(colEnd - 1));
     if (lo > hi) return false;
-    int l = int(lo), r = int(hi);
-    while (l <= r && !covers(l + 0.5, yc)) ++l;
-    while (r >= l && !covers(r + 0.5, yc)) --r;
-    if (l > r) return false;
-    // Coverage along a row is an interval (the triangle and the perturbed sample line are convex).
-    while (l > colBegin && covers(l - 0.5, yc)) --l;
-    while (r < colEnd - 1 && covers(r + 1.5, yc)) ++r;
-    first = l;
-    last = r;
+    first = lo;
+    last = hi;
     return true;
 }
 

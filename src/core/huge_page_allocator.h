@@ -1,0 +1,36 @@
+// HugePageAllocator: a std::allocator for large per-frame arrays (screen triangles, span pools) that asks
+// the kernel for transparent huge pages. First-touch page faults of a 70 MB array cost ~0.2 s in a VM
+// with 4 KiB pages; with 2 MiB pages there are 512 times fewer. Small allocations use plain new.
+#pragma once
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+#include <sys/mman.h>
+
+namespace tetscan {
+
+template <typename T> struct HugePageAllocator {
+    using value_type = T;
+    static constexpr size_t kHugePage = size_t(2) << 20;
+    HugePageAllocator() = default;
+    template <typename U> HugePageAllocator(const HugePageAllocator<U> &) {}
+
+    T *allocate(size_t n) {
+        const size_t bytes = n * sizeof(T);
+        if (bytes < kHugePage) return static_cast<T *>(::operator new(bytes));
+        const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+        void *p = std::aligned_alloc(kHugePage, rounded);
+        if (!p) throw std::bad_alloc();
+        madvise(p, rounded, MADV_HUGEPAGE); // advisory: ignored where unsupported
+        return static_cast<T *>(p);
+    }
+    void deallocate(T *p, size_t n) {
+        if (n * sizeof(T) < kHugePage) ::operator delete(p);
+        else std::free(p);
+    }
+    template <typename U> bool operator==(const HugePageAllocator<U> &) const { return true; }
+    template <typename U> bool operator!=(const HugePageAllocator<U> &) const { return false; }
+};
+
+} // namespace tetscan
