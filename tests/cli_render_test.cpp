@@ -78,7 +78,8 @@ TEST(CliRender, BadSceneInputIsRejectedWithMessageAndExitCode) {
     };
     for (const BadCase &c : cases) {
         const std::string dir = test::tempDir();
-        std::string args = "render " + q(gridMesh()) + " -o " + q(dir + "/out.png") + " --size 16x16 " + c.extra;
+        const bool sized = c.extra.find("--size") != std::string::npos;
+        std::string args = "render " + q(gridMesh()) + " -o " + q(dir + "/out.png") + (sized ? " " : " --size 16x16 ") + c.extra;
         if (!c.view.empty()) args += " --view " + q(test::writeTempFile("view.json", c.view));
         const auto r = runTetscan(args);
         EXPECT_EQ(r.exitCode, c.exitCode) << args << "\n" << r.err;

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Benchmark one-rank rendering on a dataset from named views, against VTK's
 vtkUnstructuredGridVolumeRayCastMapper in the same run when python3-vtk9 and xvfb-run are installed.
 

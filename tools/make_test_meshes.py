@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the small Gmsh test meshes under tests/data/gmsh/ (ASCII and binary, MSH 2.2 and 4.1,
 little- and big-endian). Run from the repository root: python3 tools/make_test_meshes.py
 

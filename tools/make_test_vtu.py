@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the small VTK test files under tests/data/vtu/ and tests/data/vtk/ (the binary and compressed
 variants that cannot be written by hand). Deterministic: rerunning gives the same bytes.
 

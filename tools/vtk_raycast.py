@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Render a mesh with VTK's vtkUnstructuredGridVolumeRayCastMapper (what a ParaView user would pick) with
 the camera, transfer function and size of a tetscan run, and print the median frame time as JSON.
 
