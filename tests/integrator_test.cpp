@@ -2,6 +2,7 @@
 // independent of the implementation (its own map evaluation, its own quadrature nodes).
 #include "core/error.h"
 #include "scene/accurate_integrator.h"
+#include "scene/fast_extinction.h"
 #include "scene/integrator.h"
 #include "scene/midpoint_integrator.h"
 #include "scene/transfer_function.h"
@@ -416,6 +417,110 @@ TEST(Integrator, FactoryKnowsTheNamesAndRejectsOthers) {
     } catch (const UsageError &e) {
         EXPECT_STREQ(e.what(), "unknown integrator \"simpson\" (known: accurate, midpoint)");
         EXPECT_EQ(e.exitCode(), kExitUsage);
+    }
+}
+
+// ---- The libm-free helpers of the hot path (scene/fast_extinction.h) -------------------------------
+// Rounding allowance on top of each stated truncation bound: every helper is a table value (within
+// 1 ulp) plus a Horner sum of at most 12 steps whose partial sums stay within a factor 2 of the result,
+// so 16 ulps of the result (16 * 2^-53 = 1.8e-15 relative) covers the rounding with margin.
+constexpr double kHelperRounding = 16 * 0x1p-53;
+
+TEST(FastExtinction, MatchesLongDoubleLogFromZeroToTheClamp) {
+    const ExtinctionTable &g = ExtinctionTable::instance();
+    std::vector<double> as = {0.0, 1e-300, 1e-17, 1e-9, 1e-4, 1.0 / 256, std::nextafter(1.0 / 256, 1.0),
+                              std::nextafter(1.0 / 256, 0.0), 0.5, 0.75, 1 - 1e-3, kMaxOpacity,
+                              std::nextafter(kMaxOpacity, 0.0)};
+    // Both ends of every knot's slice (w = 2^e (1 + j/128)), where |v| is largest.
+    for (int e = -20; e < 0; ++e)
+        for (int j = 0; j < 128; ++j) {
+            const double w = std::ldexp(1 + j / 128.0, e);
+            for (double x : {std::nextafter(w, 0.0), w, std::nextafter(w, 2.0)})
+                if (1 - x >= 0 && 1 - x <= kMaxOpacity) as.push_back(1 - x);
+        }
+    std::mt19937_64 rng(11);
+    for (int i = 0; i < 20000; ++i) {
+        // Log-uniform in a near 0 and in 1 - a near 1.
+        const double x = std::exp(std::uniform_real_distribution<double>(std::log(1e-6), 0)(rng));
+        as.push_back(x <= kMaxOpacity ? x : kMaxOpacity);
+        as.push_back(1 - x <= kMaxOpacity ? 1 - x : kMaxOpacity);
+    }
+    double worst = 0;
+    for (double a : as) {
+        const Real want = -std::log1p(-Real(a));
+        const double got = g(a);
+        if (a == 0) {
+            EXPECT_EQ(got, 0.0);
+            continue;
+        }
+        const double rel = double(std::fabs(got - want) / want);
+        worst = std::max(worst, rel);
+        ASSERT_LE(rel, ExtinctionTable::kRelativeError + kHelperRounding) << "a = " << a;
+    }
+    std::printf("[ measured ] fast extinction: max relative error %.3g over %zu opacities\n", worst, as.size());
+}
+
+TEST(FastExtinction, Expm1SeriesMatchesLongDoubleAndJoinsLibmAtTheSwitch) {
+    std::vector<double> ys = {0.0, 1e-300, 1e-12, 1e-3, 0.1, kExpm1SeriesLimit, std::nextafter(kExpm1SeriesLimit, 0.0),
+                              std::nextafter(kExpm1SeriesLimit, 1.0), 0.5, 3.0};
+    std::mt19937_64 rng(12);
+    for (int i = 0; i < 20000; ++i) ys.push_back(kExpm1SeriesLimit * std::uniform_real_distribution<double>(0, 1)(rng));
+    for (double y : ys) {
+        const Real want = std::expm1(-Real(y));
+        const double got = expm1Negative(y);
+        if (y == 0) {
+            EXPECT_EQ(got, 0.0);
+            continue;
+        }
+        ASSERT_LE(double(std::fabs(got - want) / -want), kExpm1RelativeError + kHelperRounding) << "y = " << y;
+    }
+    // The two sides of the switch differ by no more than the two errors (the function itself is continuous).
+    const double below = expm1Negative(std::nextafter(kExpm1SeriesLimit, 0.0));
+    const double above = expm1Negative(std::nextafter(kExpm1SeriesLimit, 1.0));
+    EXPECT_LE(std::fabs(above - below), 4 * 0x1p-53 + 2 * kHelperRounding);
+}
+
+// Thin segments inside one piece (the common case the helpers speed up), with opacities near 0 and near
+// the clamp, and lengths that put the depth on both sides of the series switch at depth 1/4.
+TEST(Integrator, ThinSegmentsNearOpacityZeroAndOneStayWithinTheBound) {
+    const TransferFunction faint({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.0}, {1, 0.01}}, 1.0);
+    const TransferFunction dense({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.99}, {1, 1.0}}, 1.0);
+    std::mt19937_64 rng(13);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const TransferFunction *tf : {&faint, &dense}) {
+        const ReferenceTf ref(*tf);
+        AccurateIntegrator accurate(*tf);
+        for (int i = 0; i < 400; ++i) {
+            const double sF = u(rng), sB = std::clamp(sF + 0.02 * (u(rng) - 0.5), 0.0, 1.0);
+            const double length = std::exp(std::uniform_real_distribution<double>(-9, 0)(rng));
+            const RefResult want = referenceSegment(ref, sF, sB, length);
+            const double err = maxChannelError(segmentOf(accurate, sF, sB, length), want);
+            ASSERT_LE(err, kAccurateRelativeError * double(want.a) + 1e-14) << sF << " -> " << sB << " L=" << length;
+        }
+    }
+}
+
+TEST(Integrator, ColourIsContinuousAcrossTheFastPathSwitches) {
+    // Depth 1/4 (series / libm exponential) reached by varying the length; opacity 1/256 (direct series /
+    // knot table) reached by varying the scalar. Either side must be within the bound of the reference,
+    // so the jump across a switch is at most twice the bound.
+    const TransferFunction tf({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.0}, {1, 0.02}}, 1.0);
+    const ReferenceTf ref(tf);
+    AccurateIntegrator accurate(tf);
+    const double sF = 0.5, sB = 0.51, g = double(-std::log1p(-Real(0.0101)));
+    const double switchLength = kExpm1SeriesLimit / g;
+    for (double scale : {1 - 1e-9, 1 + 1e-9, 1 - 1e-3, 1 + 1e-3}) {
+        const double length = switchLength * scale;
+        const RefResult want = referenceSegment(ref, sF, sB, length);
+        EXPECT_LE(maxChannelError(segmentOf(accurate, sF, sB, length), want), kAccurateRelativeError * double(want.a))
+            << "L=" << length;
+    }
+    const double sSwitch = (1.0 / 256) / 0.02; // opacity 1/256
+    for (double d : {-1e-6, -1e-12, 1e-12, 1e-6}) {
+        const double s0 = sSwitch + d - 0.001, s1 = sSwitch + d + 0.001;
+        const RefResult want = referenceSegment(ref, s0, s1, 0.3);
+        EXPECT_LE(maxChannelError(segmentOf(accurate, s0, s1, 0.3), want), kAccurateRelativeError * double(want.a))
+            << "s = " << s0 << " -> " << s1;
     }
 }
 

@@ -3,7 +3,8 @@
 // Two workloads: "thin" segments like those of a ray through a fine mesh (one piece of the transfer
 // function, depth about 0.01 to 0.1, the common case the renderer's 50 M fragments/s target is about),
 // and "mixed" segments (random lengths over three decades, crossing breakpoints, some opaque).
-// Usage: bench_integrators [segments]   (default 2,000,000 per workload and integrator)
+// Usage: bench_integrators [segments] [thin|mixed]   (default 2,000,000 per workload and integrator; both
+// workloads, or only the named one, e.g. under a profiler)
 #include "core/cpu_timer.h"
 #include "scene/integrator.h"
 #include "scene/transfer_function.h"
@@ -43,6 +44,11 @@ double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<S
 
 int main(int argc, char **argv) {
     const size_t count = argc > 1 ? size_t(std::strtoull(argv[1], nullptr, 10)) : 2000000;
+    const std::string only = argc > 2 ? argv[2] : "";
+    if (!only.empty() && only != "thin" && only != "mixed") {
+        std::fprintf(stderr, "bench_integrators: unknown workload \"%s\" (known: thin, mixed)\n", only.c_str());
+        return 2;
+    }
     // The default map of a field on [0, 1] with unit distance 1 (Cool to Warm, linear opacity ramp).
     const tetscan::TransferFunction tf = tetscan::defaultTransferFunction(0.0, 1.0, 1.0);
     std::mt19937_64 rng(42);
@@ -61,8 +67,9 @@ int main(int argc, char **argv) {
     for (const std::string &name : tetscan::integratorNames()) {
         auto integ = tetscan::makeIntegrator(name, tf);
         double checkThin = 0, checkMixed = 0;
-        const double thinNs = nsPerSegment(*integ, thin, &checkThin);
-        const double mixedNs = nsPerSegment(*integ, mixed, &checkMixed);
+        // A skipped workload reports 0 ns.
+        const double thinNs = only != "mixed" ? nsPerSegment(*integ, thin, &checkThin) : 0;
+        const double mixedNs = only != "thin" ? nsPerSegment(*integ, mixed, &checkMixed) : 0;
         std::printf("%s\n  {\"integrator\": \"%s\", \"thin_ns_per_segment\": %.2f, \"mixed_ns_per_segment\": %.2f, "
                     "\"checksum\": %.6g}",
                     first ? "" : ",", name.c_str(), thinNs, mixedNs, checkThin + checkMixed);

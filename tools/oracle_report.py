@@ -61,10 +61,10 @@ def main():
         ax.imshow(img)
         ax.set_title(title)
         ax.axis("off")
-    p = figures["production"]
+    p, m = figures["production"], figures["midpoint"]
     fig.suptitle(f"{os.path.basename(args.mesh)} {' '.join(scene)}\n"
-                 f"accurate: max {p.get('max_error')} rms {p.get('rms_error')}  |  "
-                 f"midpoint: max {figures['midpoint'].get('max_error')} rms {figures['midpoint'].get('rms_error')}")
+                 f"accurate: max {p['max_error']:.3g} rms {p['rms_error']:.3g}  |  "
+                 f"midpoint: max {m['max_error']:.3g} rms {m['rms_error']:.3g}")
     fig.tight_layout()
     fig.savefig(os.path.join(args.out, "report.png"), dpi=100)
     print(json.dumps(figures, indent=2))

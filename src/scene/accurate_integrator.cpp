@@ -14,9 +14,12 @@
 //    Review 50(1), 2008, Theorem 4.5, restated with our own constant in docs/integrators.md):
 //    |error| <= M (2 + 2/(4n^2 - 1)) rho^(2 - 2n) / (rho^2 - 1) for e^-T - 1 bounded by M in E_rho.
 //  * Closed forms need no quadrature: constant colour (C = c A), constant opacity (J known exactly).
+//  * The hot loop calls no libm in the common case: g and e^-y - 1 come from scene/fast_extinction.h
+//    (table plus series, relative errors 6e-16 and 2e-17, negligible against the 1e-7 budget).
 #include "scene/accurate_integrator.h"
 
 #include "core/check.h"
+#include "scene/fast_extinction.h"
 
 #include <algorithm>
 #include <array>
@@ -138,10 +141,10 @@ inline double meanExtinctionExcess(double r) {
 }
 
 // Mean of g(a) = -ln(1 - a) over [a1, a2] (both in [0, kMaxOpacity]); see the file comment.
-double meanExtinction(double a1, double a2) {
+double meanExtinction(const ExtinctionTable &g, double a1, double a2) {
     const double am = 0.5 * (a1 + a2), h = 0.5 * (a2 - a1);
     const double r = std::fabs(h) / (1 - am);
-    if (r <= 0.125) return -std::log1p(-am) + meanExtinctionExcess(r);
+    if (r <= 0.125) return g(am) + meanExtinctionExcess(r);
     // (G(a2) - G(a1)) / (a2 - a1) with G(a) = w ln w + a, w = 1 - a; |a2 - a1| >= 0.25 (1 - am) here, so
     // the difference loses at most a few bits.
     const double w1 = 1 - a1, w2 = 1 - a2;
@@ -160,7 +163,7 @@ double constantOpacityEmissionWeight(double depth) {
         }
         return sum;
     }
-    const double absorbed = -std::expm1(-depth);
+    const double absorbed = -expm1Negative(depth);
     return absorbed / depth - (1 - absorbed);
 }
 
@@ -197,6 +200,9 @@ const GaussRule *chooseRule(double beta, double g0, double r, double dc, double 
         const double y = r * c.sigma;
         // On E_rho: |T'| <= beta (g0 + |ln(1 - rho_ z)|) <= beta (g0 + y / (1 - y)), |z + 1| <= 1 + sigma.
         const double tMax = c.onePlusSigma * beta * (g0 + y / (1 - y));
+        // e^x - 1 >= x: a candidate that fails with tMax in place of e^tMax - 1 fails for certain, so it is
+        // rejected before any exponential (the large ellipses of the low orders mostly end here).
+        if (dc * tMax * c.factor > available) continue;
         double m;
         if (tMax <= 0.5) {
             m = kExpm1SlopeHalf * tMax;
@@ -304,7 +310,8 @@ struct AccurateIntegrator::PieceState {
     Work *work = nullptr;
 };
 
-AccurateIntegrator::AccurateIntegrator(const TransferFunction &tf) : table_(tf) {
+AccurateIntegrator::AccurateIntegrator(const TransferFunction &tf)
+    : table_(tf), extinction_(ExtinctionTable::instance()) {
     quadratureTables(); // build the static tables now, not inside the first render
 }
 
@@ -317,7 +324,7 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
     if (state.work) ++state.work->pieces;
     const double dtPiece = std::fabs(s2 - s1) * lengthPerScalar;
     if (state.transmittance < kNegligibleTransmittance) {
-        state.depth += dtPiece * invUnit * meanExtinction(aFront, aEnd);
+        state.depth += dtPiece * invUnit * meanExtinction(extinction_, aFront, aEnd);
         return;
     }
     double cFront[3], cEnd[3];
@@ -327,9 +334,9 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
                                      std::fabs(cEnd[2] - cFront[2])});
     if (dcPiece == 0 || aFront == aEnd) {
         // Closed forms: constant colour (C = c A whatever the opacity does) or constant opacity.
-        const double depth = dtPiece * invUnit * meanExtinction(aFront, aEnd);
+        const double depth = dtPiece * invUnit * meanExtinction(extinction_, aFront, aEnd);
         if (depth == 0) return;
-        const double absorbed = -std::expm1(-depth);
+        const double absorbed = -expm1Negative(depth);
         const double weight = dcPiece == 0 ? 0 : constantOpacityEmissionWeight(depth);
         for (int c = 0; c < 3; ++c)
             state.rgb[c] += state.transmittance * (cFront[c] * absorbed + (cEnd[c] - cFront[c]) * weight);
@@ -364,10 +371,14 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
             }
             const double dt = std::fabs(sBack - sFront) * lengthPerScalar;
             beta = 0.5 * dt * invUnit;
-            g0 = -std::log1p(-am);
+            g0 = extinction_(am);
             depth = 2 * beta * (g0 + meanExtinctionExcess(r)); // r <= kMaxOpacityRatio here
-            absorbed = -std::expm1(-depth);
-            table_.color(k, sBack, cBack);
+            absorbed = -expm1Negative(depth);
+            if (sBack == s2) {
+                cBack[0] = cEnd[0], cBack[1] = cEnd[1], cBack[2] = cEnd[2]; // the same arithmetic, done once
+            } else {
+                table_.color(k, sBack, cBack);
+            }
             dc = std::max({std::fabs(cBack[0] - cFront[0]), std::fabs(cBack[1] - cFront[1]),
                            std::fabs(cBack[2] - cFront[2])});
             if (depth == 0) break;
@@ -391,9 +402,9 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
                 double sum = 0;
                 for (int i = 0; i < rule->pairs; ++i) {
                     const double x = rule->x[i];
-                    sum += rule->w[i] * (std::expm1(-depthAt(x)) + std::expm1(-depthAt(-x)));
+                    sum += rule->w[i] * (expm1Negative(depthAt(x)) + expm1Negative(depthAt(-x)));
                 }
-                if (rule->center) sum += rule->w0 * std::expm1(-beta * (g0 + tail));
+                if (rule->center) sum += rule->w0 * expm1Negative(beta * (g0 + tail));
                 return sum;
             };
             // Lambdas rather than function pointers, so that the series inlines into the node loop.
@@ -415,7 +426,7 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
         sFront = sBack, aFront = aBack;
         cFront[0] = cBack[0], cFront[1] = cBack[1], cFront[2] = cBack[2];
         if (state.transmittance < kNegligibleTransmittance) {
-            state.depth += std::fabs(s2 - sFront) * lengthPerScalar * invUnit * meanExtinction(aFront, aEnd);
+            state.depth += std::fabs(s2 - sFront) * lengthPerScalar * invUnit * meanExtinction(extinction_, aFront, aEnd);
             return;
         }
     }
@@ -441,7 +452,11 @@ bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length
         return true;
     }
     const double lengthPerScalar = length / std::fabs(sBack - sFront);
-    const int kBack = table_.pieceIndex(sBack);
+    // Most segments stay in the piece they start in: check that before a second binary search.
+    const std::vector<double> &pieceEnds = table_.boundaries();
+    const bool sameAsFront = (kFront == 0 || pieceEnds[size_t(kFront) - 1] <= sBack) &&
+                             (size_t(kFront) == pieceEnds.size() || sBack < pieceEnds[size_t(kFront)]);
+    const int kBack = sameAsFront ? kFront : table_.pieceIndex(sBack);
     const std::vector<double> &bounds = table_.boundaries();
     double s1 = sFront;
     if (sBack > sFront) {
@@ -460,7 +475,7 @@ bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length
         }
     }
     if (!(state.depth > 0)) return false;
-    out = {state.rgb[0], state.rgb[1], state.rgb[2], -std::expm1(-state.depth)};
+    out = {state.rgb[0], state.rgb[1], state.rgb[2], -expm1Negative(state.depth)};
     return true;
 }
 

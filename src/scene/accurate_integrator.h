@@ -13,6 +13,8 @@
 
 namespace tetscan {
 
+class ExtinctionTable; // scene/fast_extinction.h
+
 // One interval of the scalar on which opacity and colour are both linear and opacity stays on one side
 // of the clamp kMaxOpacity (so the clamped opacity is linear too). Values are evaluated from `sOrigin`,
 // the left end of the interval between two control points that the piece lies in, so that the two
@@ -82,6 +84,7 @@ class AccurateIntegrator final : public SegmentIntegrator {
     void integratePiece(int k, double s1, double s2, double lengthPerScalar, PieceState &state) const;
 
     TransferFunctionTable table_;
+    const ExtinctionTable &extinction_; // g(a) = -ln(1 - a) without libm (the process-wide table)
 };
 
 } // namespace tetscan
