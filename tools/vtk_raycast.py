@@ -48,6 +48,9 @@ def main():
 
     mapper = vtk.vtkUnstructuredGridVolumeRayCastMapper()
     mapper.SetInputData(grid)
+    # Full resolution, one ray per pixel: no interactive down-sampling.
+    mapper.AutoAdjustSampleDistancesOff()
+    mapper.SetImageSampleDistance(1.0)
     volume = vtk.vtkVolume()
     volume.SetMapper(mapper)
     volume.SetProperty(prop)
@@ -72,7 +75,6 @@ def main():
 
     times = []
     window.Render()  # first frame builds the mapper's structures; timed separately
-    first = None
     for k in range(args.frames):
         mapper.Modified()  # force a full re-render, not a cached image
         volume.Modified()
