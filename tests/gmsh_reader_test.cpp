@@ -14,13 +14,6 @@
 namespace tetscan {
 namespace {
 
-std::string slurp(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 const Field *findIn(const std::vector<Field> &fields, const std::string &name) {
     for (const Field &f : fields)
         if (f.name == name) return &f;
@@ -32,7 +25,7 @@ TEST(GmshReader, ReadsTheMixedMeshInEveryEncoding) {
                              "mesh41_binary.msh", "mesh41_binary_be.msh"}) {
         SCOPED_TRACE(name);
         const std::string path = test::testData(std::string("gmsh/") + name);
-        TetMesh mesh = readGmsh(slurp(path), path, {});
+        TetMesh mesh = readGmsh(test::readFile(path), path, {});
         ASSERT_EQ(mesh.vertexCount(), 15u);
         // Hexahedron 5 or 6, prism 3, pyramid 2, tetrahedron 1; the triangle is skipped.
         EXPECT_EQ(mesh.source.inputCells, 4u);
@@ -139,7 +132,7 @@ TEST(GmshReader, RejectsBadInput) {
     // Binary: a byte-order int that is not 1, a truncated block, counts beyond the bytes left.
     expectInputError(std::string("$MeshFormat\n2.2 1 8\n\x02\0\0\0\n$EndMeshFormat\n", 40), "byte 20",
                      "the binary byte-order int is neither 1 little-endian nor 1 big-endian");
-    const std::string bin22 = slurp(test::testData("gmsh/mesh22_binary.msh"));
+    const std::string bin22 = test::readFile(test::testData("gmsh/mesh22_binary.msh"));
     const size_t nodesAt = bin22.find("$Nodes\n15\n") + 7;
     expectInputError(bin22.substr(0, nodesAt + 100), "byte " + std::to_string(nodesAt + 2),
                      "node count 15 needs at least 420 bytes, but only 98 remain");
@@ -149,7 +142,7 @@ TEST(GmshReader, RejectsBadInput) {
     std::string many = bin22;
     many.replace(many.find("$Nodes\n15\n"), 10, "$Nodes\n900000\n");
     expectInputError(many, "byte", "node count 900000 needs at least 25200000 bytes");
-    const std::string bin41 = slurp(test::testData("gmsh/mesh41_binary.msh"));
+    const std::string bin41 = test::readFile(test::testData("gmsh/mesh41_binary.msh"));
     std::string hugeBlock = bin41;
     const size_t elements41At = bin41.find("$Elements\n") + 10;
     // The first element block's count (after 4 size_t and 3 int) set to 2^62.

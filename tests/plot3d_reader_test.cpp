@@ -19,13 +19,6 @@
 namespace tetscan {
 namespace {
 
-std::string slurp(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 FileLoader testLoader() {
     return [](const std::string &path) {
         std::ifstream in(path, std::ios::binary);
@@ -108,7 +101,7 @@ TEST(Plot3dReader, BluntFinDirectoryEqualsTheDerivedTetrahedralFile) {
     ASSERT_EQ(mesh.tetCount(), 187395u);
     EXPECT_EQ(mesh.source.inputCells, 37479u);
     EXPECT_EQ(mesh.source.encoding, "binary big-endian float32, no record markers, no iblank");
-    EXPECT_EQ(mesh.tets, vtkTets(slurp(test::sharedData("bluntfin/bluntfin_tets.vtk"))));
+    EXPECT_EQ(mesh.tets, vtkTets(test::readFile(test::sharedData("bluntfin/bluntfin_tets.vtk"))));
 
     FaceTableDefects defects;
     std::vector<int8_t> signs;
@@ -147,12 +140,12 @@ TEST(Plot3dReader, BluntFinDirectoryEqualsTheDerivedTetrahedralFile) {
 TEST(Plot3dReader, BluntFinGridFileFindsItsQFile) {
     TETSCAN_SKIP_WITHOUT_SHARED_DATA();
     const std::string path = test::sharedData("bluntfin/plot3d/bluntfinxyz.bin");
-    TetMesh mesh = readPlot3d(slurp(path), path, testLoader(), {});
+    TetMesh mesh = readPlot3d(test::readFile(path), path, testLoader(), {});
     EXPECT_EQ(mesh.tetCount(), 187395u);
     EXPECT_NE(pointField(mesh, "Density"), nullptr);
     // Given the q file, the grid is found next to it.
     const std::string qPath = test::sharedData("bluntfin/plot3d/bluntfinq.bin");
-    TetMesh fromQ = readPlot3d(slurp(qPath), qPath, testLoader(), {});
+    TetMesh fromQ = readPlot3d(test::readFile(qPath), qPath, testLoader(), {});
     EXPECT_EQ(fromQ.tets, mesh.tets);
     EXPECT_EQ(fromQ.pointFields[0].values, mesh.pointFields[0].values);
 }
@@ -162,7 +155,7 @@ TEST(Plot3dReader, CombEqualsTheDerivedFileAndLeavesOutTheZeroEnergy) {
     TetMesh mesh = readPlot3d("", test::sharedData("comb/plot3d"), testLoader(), {});
     EXPECT_EQ(mesh.vertexCount(), 47025u);
     ASSERT_EQ(mesh.tetCount(), 215040u);
-    EXPECT_EQ(mesh.tets, vtkTets(slurp(test::sharedData("comb/comb_tets.vtk"))));
+    EXPECT_EQ(mesh.tets, vtkTets(test::readFile(test::sharedData("comb/comb_tets.vtk"))));
     ASSERT_EQ(mesh.pointFields.size(), 2u);
     EXPECT_EQ(mesh.pointFields[0].name, "Density");
     EXPECT_EQ(mesh.pointFields[1].name, "Momentum");
@@ -257,7 +250,7 @@ TEST(Plot3dReader, DetectsEveryLayout) {
         std::ofstream(xyz, std::ios::binary) << gridFile(g);
         std::ofstream(dir + "/gridq.bin", std::ios::binary) << qFile(g);
         SCOPED_TRACE("layout bits " + std::to_string(bits));
-        TetMesh mesh = readPlot3d(slurp(xyz), xyz, testLoader(), {});
+        TetMesh mesh = readPlot3d(test::readFile(xyz), xyz, testLoader(), {});
         ASSERT_EQ(mesh.vertexCount(), 12u);
         // Hexahedron (0,0,0) touches the blanked point 0 and is dropped.
         ASSERT_EQ(mesh.tetCount(), g.iblank ? 5u : 10u);
@@ -315,7 +308,7 @@ TEST(Plot3dReader, FindsGridAndQByExtension) {
     std::ofstream(dir + "/notes.txt") << "not a grid";
     for (const std::string &entry : {dir, dir + "/grid.x", dir + "/grid.q"}) {
         SCOPED_TRACE(entry);
-        const std::string content = entry == dir ? std::string() : slurp(entry);
+        const std::string content = entry == dir ? std::string() : test::readFile(entry);
         TetMesh mesh = readPlot3d(content, entry, testLoader(), {});
         EXPECT_EQ(mesh.tetCount(), 10u);
         ASSERT_EQ(mesh.pointFields.size(), 2u);
@@ -326,7 +319,7 @@ TEST(Plot3dReader, FindsGridAndQByExtension) {
 TEST(Plot3dReader, GridWithoutQFileHasNoFields) {
     GridSpec g;
     const std::string path = test::writeTempFile("onlyxyz.x", gridFile(g));
-    TetMesh mesh = readPlot3d(slurp(path), path, testLoader(), {});
+    TetMesh mesh = readPlot3d(test::readFile(path), path, testLoader(), {});
     EXPECT_EQ(mesh.tetCount(), 10u);
     EXPECT_TRUE(mesh.pointFields.empty());
     EXPECT_TRUE(hasNoteContaining(mesh, "no q file"));
@@ -396,7 +389,7 @@ TEST(Plot3dReader, RejectsBadInput) {
     expectInputError([&] { readPlot3d("", test::tempDir(), testLoader(), {}); }, "",
                      "no PLOT3D grid file (a name containing \"xyz\"");
     const std::string lonelyQ = test::writeTempFile("lonely.q", qFile(g));
-    expectInputError([&] { readPlot3d(slurp(lonelyQ), lonelyQ, testLoader(), {}); }, "lonely.q",
+    expectInputError([&] { readPlot3d(test::readFile(lonelyQ), lonelyQ, testLoader(), {}); }, "lonely.q",
                      "this is a PLOT3D q file and no grid file");
     // Over the vertex limit.
     ReadLimits small;

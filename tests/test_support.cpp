@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "core/error.h"
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -56,6 +58,14 @@ std::string writeTempFile(const std::string &name, const std::string &content) {
     return path;
 }
 
+std::string readFile(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "", "cannot open");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
 CommandResult runTetscan(const std::string &args) {
     std::string dir = tempDir();
     std::string outPath = dir + "/stdout", errPath = dir + "/stderr";
@@ -63,14 +73,8 @@ CommandResult runTetscan(const std::string &args) {
     int status = std::system(cmd.c_str());
     CommandResult r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    auto slurp = [](const std::string &p) {
-        std::ifstream in(p, std::ios::binary);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        return ss.str();
-    };
-    r.out = slurp(outPath);
-    r.err = slurp(errPath);
+    r.out = readFile(outPath);
+    r.err = readFile(errPath);
     return r;
 }
 

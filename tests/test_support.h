@@ -15,6 +15,8 @@ bool haveSharedData();
 // A fresh temporary directory for this test (removed at exit).
 std::string tempDir();
 std::string writeTempFile(const std::string &name, const std::string &content);
+// The whole file as bytes; throws InputError if it cannot be opened.
+std::string readFile(const std::string &path);
 
 struct CommandResult {
     int exitCode = -1;

@@ -14,18 +14,10 @@
 namespace tetscan {
 namespace {
 
-std::string slurp(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path, "", "cannot open");
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 TEST(TetGenReader, ReadsNodeAndEleGivenEitherName) {
     for (const char *entry : {"tetgen/cube.node", "tetgen/cube.ele"}) {
         const std::string path = test::testData(entry);
-        TetMesh mesh = readTetGen(slurp(path), path, slurp, {});
+        TetMesh mesh = readTetGen(test::readFile(path), path, test::readFile, {});
         ASSERT_EQ(mesh.vertexCount(), 5u) << entry;
         ASSERT_EQ(mesh.tetCount(), 2u);
         EXPECT_EQ(mesh.tets[0], (std::array<Index, 4>{0, 1, 2, 3}));
@@ -44,7 +36,7 @@ TEST(TetGenReader, ReadsNodeAndEleGivenEitherName) {
 
 TEST(TetGenReader, ReadsZeroBasedTenNodeTetrahedraWithCrlfAndBom) {
     const std::string path = test::testData("tetgen/quadratic.node");
-    TetMesh mesh = readTetGen(slurp(path), path, slurp, {});
+    TetMesh mesh = readTetGen(test::readFile(path), path, test::readFile, {});
     ASSERT_EQ(mesh.tetCount(), 1u);
     EXPECT_EQ(mesh.tets[0], (std::array<Index, 4>{0, 1, 2, 3}));
     EXPECT_EQ(mesh.x[1], 1.0);

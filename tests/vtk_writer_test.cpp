@@ -20,13 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readFile(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 Field makeField(const std::string &name, FieldAssociation association, int components, size_t entities, double scale) {
     Field f;
     f.name = name;
@@ -198,7 +191,7 @@ TEST(VtkWriter, WriteReplacesAnExistingFileAndLeavesNoTemporaryFile) {
     const std::string path = dir + "/scene.vtk";
     { std::ofstream(path) << "old content"; }
     writeVtkLegacy(singleTetrahedron(), path);
-    EXPECT_EQ(readFile(path), vtkLegacyBytes(singleTetrahedron()));
+    EXPECT_EQ(test::readFile(path), vtkLegacyBytes(singleTetrahedron()));
     size_t entries = 0;
     for (const auto &e : fs::directory_iterator(dir)) {
         ++entries;

@@ -16,13 +16,6 @@
 namespace tetscan {
 namespace {
 
-std::string slurp(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 void expectInputError(const std::string &content, const std::string &where, const std::string &what) {
     try {
         readZSweepOff(content, "bad.off", {});
@@ -36,7 +29,7 @@ void expectInputError(const std::string &content, const std::string &where, cons
 
 TEST(ZSweepOffReader, ReadsASingleTetrahedronWithItsScalar) {
     const std::string path = test::testData("off/tet.off");
-    TetMesh mesh = readZSweepOff(slurp(path), path, {});
+    TetMesh mesh = readZSweepOff(test::readFile(path), path, {});
     ASSERT_EQ(mesh.vertexCount(), 4u);
     ASSERT_EQ(mesh.tetCount(), 1u);
     EXPECT_EQ(mesh.tets[0], (std::array<Index, 4>{0, 1, 2, 3}));
@@ -51,7 +44,7 @@ TEST(ZSweepOffReader, ReadsASingleTetrahedronWithItsScalar) {
 
 TEST(ZSweepOffReader, AcceptsCrlfBomCommentsAndBlankLines) {
     const std::string path = test::testData("off/two_tets_crlf_bom.off");
-    TetMesh mesh = readZSweepOff(slurp(path), path, {});
+    TetMesh mesh = readZSweepOff(test::readFile(path), path, {});
     ASSERT_EQ(mesh.vertexCount(), 5u);
     ASSERT_EQ(mesh.tetCount(), 2u);
     EXPECT_EQ(mesh.tets[1], (std::array<Index, 4>{0, 2, 1, 4}));
@@ -62,7 +55,7 @@ TEST(ZSweepOffReader, AcceptsCrlfBomCommentsAndBlankLines) {
 TEST(ZSweepOffReader, ReadsSpxWithItsPublishedFacts) {
     TETSCAN_SKIP_WITHOUT_SHARED_DATA();
     const std::string path = test::sharedData("spx/SPX.OFF");
-    const std::string content = slurp(path);
+    const std::string content = test::readFile(path);
     const auto start = std::chrono::steady_clock::now();
     TetMesh mesh = readZSweepOff(content, path, {});
     std::printf("SPX.OFF parsed in %.4f s\n",
