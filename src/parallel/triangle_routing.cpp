@@ -1,0 +1,143 @@
+#include "parallel/triangle_routing.h"
+
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <type_traits>
+
+namespace tetscan {
+
+static_assert(std::is_trivially_copyable<RenderTriangle>::value, "triangles travel as bytes");
+
+namespace {
+
+PixelBox unite(const PixelBox &a, const PixelBox &b) {
+    return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+// Pixel centres i + 0.5 in [lo, hi], widened by `margin`, clamped to [0, n): [first, last] (first > last if none).
+void centres(double lo, double hi, double margin, int n, int &first, int &last) {
+    // Clamp in double before converting: clipped vertices may project ~1e9 image widths away.
+    const double a = std::max(std::ceil(lo - 0.5) - margin, 0.0);
+    const double b = std::min(std::floor(hi - 0.5) + margin, double(n - 1));
+    if (!(a <= b)) {
+        first = 1;
+        last = 0;
+        return;
+    }
+    first = int(a);
+    last = int(b);
+}
+
+} // namespace
+
+bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes) {
+    ScreenTriangle st[2];
+    const int n = setup.setup(tri, st);
+    bool any = false;
+    for (int k = 0; k < n; ++k) {
+        if (st[k].orientation == 0) continue; // covers nothing
+        const double xMin = std::min({st[k].x[0], st[k].x[1], st[k].x[2]});
+        const double xMax = std::max({st[k].x[0], st[k].x[1], st[k].x[2]});
+        const double yMin = std::min({st[k].y[0], st[k].y[1], st[k].y[2]});
+        const double yMax = std::max({st[k].y[0], st[k].y[1], st[k].y[2]});
+        // A covered centre i + 0.5 lies in [xMin, xMax] (coverage is exact on these very coordinates); the
+        // extra pixel each side is the margin of the lead's replication rule.
+        FaceBoxes b;
+        centres(xMin, xMax, 1.0, width, b.route.x0, b.route.x1);
+        b.route.y0 = std::max(st[k].rowBegin, 0);
+        b.route.y1 = std::min(st[k].rowEnd - 1, height - 1);
+        if (b.route.x0 > b.route.x1 || b.route.y0 > b.route.y1) continue;
+        centres(xMin, xMax, 0.0, width, b.estimate.x0, b.estimate.x1);
+        centres(yMin, yMax, 0.0, height, b.estimate.y0, b.estimate.y1);
+        // No centre inside: the nearest pixel of the routing box (its middle).
+        if (b.estimate.x0 > b.estimate.x1) b.estimate.x0 = b.estimate.x1 = (b.route.x0 + b.route.x1) / 2;
+        if (b.estimate.y0 > b.estimate.y1) b.estimate.y0 = b.estimate.y1 = (b.route.y0 + b.route.y1) / 2;
+        if (!any) {
+            boxes = b;
+            any = true;
+        } else {
+            boxes.route = unite(boxes.route, b.route);
+            boxes.estimate = unite(boxes.estimate, b.estimate);
+        }
+    }
+    return any;
+}
+
+bool screenBox(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, PixelBox &box) {
+    FaceBoxes b;
+    if (!screenBoxes(setup, tri, width, height, b)) return false;
+    box = b.route;
+    return true;
+}
+
+std::array<double, 3> regionCounts(const std::vector<PixelBox> &boxes, const Region &r) {
+    std::array<double, 3> n{0, 0, 0};
+    for (const PixelBox &b : boxes) {
+        if (!boxMeets(b, r)) continue;
+        const double rows = double(std::min(b.y1, r.y1 - 1) - std::max(b.y0, r.y0) + 1);
+        const double cols = double(std::min(b.x1, r.x1 - 1) - std::max(b.x0, r.x0) + 1);
+        n[0] += 1;
+        n[1] += rows;
+        n[2] += rows * cols;
+    }
+    return n;
+}
+
+BandRouter::BandRouter(const std::vector<Region> &bands, int height) : rankOfRow_(size_t(std::max(height, 0)), -1) {
+    for (size_t k = 0; k < bands.size(); ++k)
+        for (int y = std::max(bands[k].y0, 0); y < std::min(bands[k].y1, height); ++y)
+            if (!bands[k].empty()) rankOfRow_[size_t(y)] = int(k);
+}
+
+bool BandRouter::ranksOf(const PixelBox &b, int &first, int &last) const {
+    const int y0 = std::max(b.y0, 0), y1 = std::min(b.y1, int(rankOfRow_.size()) - 1);
+    if (y0 > y1) return false;
+    first = rankOfRow_[size_t(y0)];
+    last = rankOfRow_[size_t(y1)];
+    return first >= 0 && last >= first;
+}
+
+ForwardPlan forwardPlan(int groupSize, int groupRank) {
+    ForwardPlan plan;
+    const int p0 = groupSize / 2;
+    plan.firstHalf = groupRank < p0;
+    if (groupSize < 2) return plan;
+    if (plan.firstHalf) {
+        plan.sendTo.push_back(p0 + groupRank);
+    } else if (groupRank - p0 < p0) {
+        plan.sendTo.push_back(groupRank - p0);
+    } else {
+        for (int k = 0; k < p0; ++k)
+            plan.sendTo.push_back(k);
+    }
+    return plan;
+}
+
+void appendTriangle(std::vector<char> &bytes, const RenderTriangle &tri) {
+    const size_t at = bytes.size();
+    bytes.resize(at + sizeof(RenderTriangle));
+    std::memcpy(bytes.data() + at, &tri, sizeof(RenderTriangle));
+}
+
+void appendTriangles(const std::vector<char> &bytes, std::vector<RenderTriangle> &out) {
+    if (bytes.size() % sizeof(RenderTriangle) != 0)
+        throw Error(kExitInvalidInput, "triangle message of " + std::to_string(bytes.size()) +
+                                           " bytes is not a whole number of " + std::to_string(sizeof(RenderTriangle)) +
+                                           "-byte triangles");
+    const size_t n = bytes.size() / sizeof(RenderTriangle), at = out.size();
+    out.resize(at + n);
+    if (n) std::memcpy(static_cast<void *>(out.data() + at), bytes.data(), bytes.size());
+}
+
+double loadBalancePct(const std::vector<double> &times) {
+    if (times.empty()) return 100.0;
+    const double tMax = *std::max_element(times.begin(), times.end());
+    const double tMin = *std::min_element(times.begin(), times.end());
+    if (!(tMax > 0)) return 100.0;
+    return 100.0 * (1.0 - (tMax - tMin) / tMax);
+}
+
+} // namespace tetscan
