@@ -11,8 +11,8 @@ times over the views as the paper does. Writes JSON and two PNG plots:
 On a machine with fewer cores than ranks the wall clock measures the scheduler, not the algorithm, so:
   - a rank's render time is its thread CPU time (`render_cpu_s`); the rendering phase on P dedicated
     processors lasts as long as the slowest rank: speed-up = T_render(1) / max_r render_cpu_s(r);
-  - the other phases (distribute, estimate, partition, exchange, gather) are wall times of the slowest
-    rank scaled by the share of a core each rank had, min(1, cores / P);
+  - the other phases (distribute, estimate, partition, exchange, gather) count the slowest rank's thread
+    CPU time of each (`phases_cpu_s`; waits in agreements sleep, so they add little);
   - total = those phases + the rendering phase (reading the file, on rank 0 only, is excluded, as the
     paper's step list starts from distributed data).
 
@@ -46,8 +46,7 @@ def run(binary, mesh, ranks, scheme, size, view, tmp):
 def summarise(j, cores):
     ranks = j["ranks"]
     cpu = [r["render_cpu_s"] for r in j["per_rank"]]
-    share = min(1.0, cores / ranks)
-    overhead = sum(max(r["phases_s"][p] for r in j["per_rank"]) for p in OVERHEAD_PHASES) * share
+    overhead = sum(max(r["phases_cpu_s"][p] for r in j["per_rank"]) for p in OVERHEAD_PHASES)
     return {"render": max(cpu), "total": overhead + max(cpu), "overhead": overhead,
             "lb_estimated": j["load_balance_estimated_pct"], "lb_actual": j["load_balance_actual_pct"],
             "bytes_sent": sum(r["bytes_sent"] for r in j["per_rank"]),
@@ -125,16 +124,17 @@ def main():
                     results[scheme][size][str(p)] = mean
                     print(f"{scheme} {size} P={p}: render {mean['render']:.3f} s, total {mean['total']:.3f} s, "
                           f"LB est {mean['lb_estimated']:.1f}% act {mean['lb_actual']:.1f}%", file=sys.stderr)
-    # Speed-ups against each scheme's own P = 1 (both are the same serial renderer there).
-    for scheme in results:
-        for size in sizes:
-            base = results[scheme][size][str(ranks[0])]
+    # Speed-ups against one serial time per size: at P = 1 both schemes run the same serial renderer, so
+    # the faster of their two measurements is the one less disturbed by other load on the machine.
+    for size in sizes:
+        base = {k: min(results[s][size][str(ranks[0])][k] for s in results) for k in ("render", "total")}
+        for scheme in results:
             for p in ranks:
                 m = results[scheme][size][str(p)]
                 m["speedup_render"] = base["render"] / m["render"]
                 m["speedup_total"] = base["total"] / m["total"]
     out = {"mesh": args.mesh, "views": VIEWS, "cores": args.cores, "ranks": ranks, "sizes": sizes,
-           "method": "per-rank thread CPU render time (slowest rank); other phases scaled by min(1, cores/P)",
+           "method": "per-rank thread CPU time: slowest rank of the render phase, plus the slowest rank of each other phase",
            "results": results, "runs": raw}
     with open(os.path.join(args.out_dir, "bench-parallel.json"), "w") as f:
         json.dump(out, f, indent=1)
