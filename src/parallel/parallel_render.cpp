@@ -127,6 +127,30 @@ void takeReceived(const TriangleSetup &setup, int width, int height, const std::
     keepVisible(setup, width, height, tris, boxes, from);
 }
 
+// Keeps, in order, the faces (and their boxes) for which keep(i) holds.
+template <typename Keep> void keepFaces(std::vector<RenderTriangle> &tris, std::vector<FaceBoxes> &boxes, Keep keep) {
+    size_t kept = 0;
+    for (size_t i = 0; i < tris.size(); ++i)
+        if (keep(i)) {
+            tris[kept] = tris[i];
+            boxes[kept] = boxes[i];
+            ++kept;
+        }
+    tris.resize(kept);
+    boxes.resize(kept);
+}
+
+// Step 3's trade within `c`: sends the packed faces, counts the bytes sent, and appends what arrives
+// (with its boxes) to the local faces.
+void tradeFaces(const Communicator &c, std::vector<std::vector<char>> sends, const char *receiving,
+                const TriangleSetup &setup, int width, int height, std::vector<RenderTriangle> &local,
+                std::vector<FaceBoxes> &boxes, uint64_t &bytesSent) {
+    uint64_t sent = 0;
+    const std::vector<std::vector<char>> got = c.exchange(std::move(sends), sent);
+    bytesSent += sent;
+    c.collectively(receiving, [&] { takeReceived(setup, width, height, got, c.rank(), local, boxes); });
+}
+
 } // namespace
 
 std::vector<char> packFrame(const FrameDescription &f) {
@@ -248,29 +272,19 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
             }
             for (int r = 0; r < ranks; ++r)
                 if (r != self) sends[size_t(r)].reserve(count[size_t(r)] * sizeof(RenderTriangle));
-            // The faces this rank keeps are compacted in place (they keep their order).
-            size_t keep = 0;
+            std::vector<char> mine(local.size(), 0);
             for (size_t i = 0; i < local.size(); ++i) {
                 int first, last;
                 if (!router.ranksOf(boxes[i].route, first, last)) continue;
-                bool mine = false;
                 for (int r = first; r <= last; ++r) {
-                    if (r == self) mine = true;
+                    if (r == self) mine[i] = 1;
                     else appendTriangle(sends[size_t(r)], local[i]);
                 }
-                if (mine) {
-                    local[keep] = local[i];
-                    boxes[keep] = boxes[i];
-                    ++keep;
-                }
             }
-            local.resize(keep);
-            boxes.resize(keep);
+            // The faces this rank keeps are compacted in place (they keep their order).
+            keepFaces(local, boxes, [&](size_t i) { return mine[i] != 0; });
         });
-        uint64_t sent = 0;
-        const std::vector<std::vector<char>> got = comm.exchange(std::move(sends), sent);
-        me.bytesSent += sent;
-        comm.collectively("receiving triangles", [&] { takeReceived(setup, width, height, got, self, local, boxes); });
+        tradeFaces(comm, std::move(sends), "receiving triangles", setup, width, height, local, boxes, me.bytesSent);
         lap(&PhaseSeconds::exchange);
     } else {
         // Groups finish after different numbers of levels (P = 3: sizes 1 and 2), so failures inside the
@@ -297,7 +311,7 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
                 // rank's part stay (a face meeting both does both).
                 std::vector<std::vector<char>> sends(static_cast<size_t>(p));
                 group.collectively("forwarding triangles", [&] {
-                    size_t keep = 0, turn = 0, leaving = 0;
+                    size_t turn = 0, leaving = 0;
                     for (size_t i = 0; i < local.size(); ++i) leaving += boxMeets(boxes[i].route, other) ? 1 : 0;
                     for (int to : plan.sendTo)
                         sends[size_t(to)].reserve((leaving / plan.sendTo.size() + 1) * sizeof(RenderTriangle));
@@ -306,20 +320,11 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
                             appendTriangle(sends[size_t(plan.sendTo[turn])], local[i]);
                             turn = (turn + 1) % plan.sendTo.size();
                         }
-                        if (boxMeets(boxes[i].route, mine)) {
-                            local[keep] = local[i];
-                            boxes[keep] = boxes[i];
-                            ++keep;
-                        }
                     }
-                    local.resize(keep);
-                    boxes.resize(keep);
+                    keepFaces(local, boxes, [&](size_t i) { return boxMeets(boxes[i].route, mine); });
                 });
-                uint64_t sent = 0;
-                const std::vector<std::vector<char>> got = group.exchange(std::move(sends), sent);
-                me.bytesSent += sent;
-                group.collectively("receiving forwarded triangles",
-                                   [&] { takeReceived(setup, width, height, got, group.rank(), local, boxes); });
+                tradeFaces(group, std::move(sends), "receiving forwarded triangles", setup, width, height, local, boxes,
+                           me.bytesSent);
                 region = mine;
                 group = group.split(plan.firstHalf ? 0 : 1);
                 lap(&PhaseSeconds::exchange);
