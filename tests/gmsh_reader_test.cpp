@@ -14,6 +14,10 @@
 namespace tetscan {
 namespace {
 
+void expectInputError(const std::string &content, const std::string &where, const std::string &what) {
+    test::expectInputError([&] { readGmsh(content, "bad.msh", {}); }, "bad.msh:" + where, what);
+}
+
 const Field *findIn(const std::vector<Field> &fields, const std::string &name) {
     for (const Field &f : fields)
         if (f.name == name) return &f;
@@ -64,16 +68,6 @@ TEST(GmshReader, ReadsTheMixedMeshInEveryEncoding) {
     }
 }
 
-void expectInputError(const std::string &content, const std::string &where, const std::string &what) {
-    try {
-        readGmsh(content, "bad.msh", {});
-        FAIL() << "no InputError; expected " << what;
-    } catch (const InputError &e) {
-        EXPECT_NE(std::string(e.what()).find("bad.msh:" + where), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-        EXPECT_EQ(e.exitCode(), kExitInvalidInput);
-    }
-}
 
 const std::string kHeader22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
 const std::string kNodes22 = "$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n";

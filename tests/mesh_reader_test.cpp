@@ -11,13 +11,6 @@
 namespace tetscan {
 namespace {
 
-std::string fileBytes(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // gzip-wrapped deflate (windowBits 15 + 16, zlib manual) of `data`.
 std::string gzipBytes(const std::string &data) {
     z_stream s{};
@@ -91,7 +84,7 @@ TEST(MeshReader, UnknownFormatListsTheSupportedOnes) {
 }
 
 TEST(MeshReader, ReadsGzipByContentWhateverTheName) {
-    const std::string ascii = fileBytes(test::testData("vtk/two_tets_ascii.vtk"));
+    const std::string ascii = test::readFile(test::testData("vtk/two_tets_ascii.vtk"));
     const std::string path = test::writeTempFile("compressed_without_suffix.vtk", gzipBytes(ascii));
     TetMesh mesh = readMesh(path);
     EXPECT_EQ(mesh.tetCount(), 2u);
@@ -101,7 +94,7 @@ TEST(MeshReader, ReadsGzipByContentWhateverTheName) {
 }
 
 TEST(MeshReader, InjectedLoaderMayReturnCompressedBytes) {
-    const std::string gz = gzipBytes(fileBytes(test::testData("vtu/two_tets_ascii.vtu")));
+    const std::string gz = gzipBytes(test::readFile(test::testData("vtu/two_tets_ascii.vtu")));
     FileLoader loader = [&](const std::string &) { return gz; };
     TetMesh mesh = readMesh("memory/mesh.vtu", loader, ReadLimits{});
     EXPECT_EQ(mesh.tetCount(), 2u);

@@ -325,17 +325,6 @@ TEST(Plot3dReader, GridWithoutQFileHasNoFields) {
     EXPECT_TRUE(hasNoteContaining(mesh, "no q file"));
 }
 
-void expectInputError(const std::function<void()> &f, const std::string &fileAndWhere, const std::string &what) {
-    try {
-        f();
-        FAIL() << "no InputError; expected " << what;
-    } catch (const InputError &e) {
-        EXPECT_NE(std::string(e.what()).find(fileAndWhere), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-        EXPECT_EQ(e.exitCode(), kExitInvalidInput);
-    }
-}
-
 TEST(Plot3dReader, RejectsBadInput) {
     GridSpec g;
     const std::string good = gridFile(g);
@@ -343,58 +332,58 @@ TEST(Plot3dReader, RejectsBadInput) {
         const std::string path = test::writeTempFile("badxyz.bin", content);
         return [content, path] { readPlot3d(content, path, testLoader(), {}); };
     };
-    expectInputError(readAs(""), "badxyz.bin:byte 0", "empty file");
+    test::expectInputError(readAs(""), "badxyz.bin:byte 0", "empty file");
     // Truncated mid-record: no layout adds up.
-    expectInputError(readAs(good.substr(0, good.size() - 3)), "badxyz.bin:byte 0",
+    test::expectInputError(readAs(good.substr(0, good.size() - 3)), "badxyz.bin:byte 0",
                      "matches no 3D whole-format PLOT3D layout");
     // Absurd dimensions (2^31 - 1 cubed; negative) are rejected from the header alone.
     std::string absurd;
     put32(absurd, 0x7fffffff, true);
     put32(absurd, 0x7fffffff, true);
     put32(absurd, 0x7fffffff, true);
-    expectInputError(readAs(absurd + good.substr(12)), "badxyz.bin:byte 0", "no plausible PLOT3D grid header");
+    test::expectInputError(readAs(absurd + good.substr(12)), "badxyz.bin:byte 0", "no plausible PLOT3D grid header");
     std::string negative;
     put32(negative, uint32_t(-3), true);
     put32(negative, 2, true);
     put32(negative, 2, true);
-    expectInputError(readAs(negative + good.substr(12)), "badxyz.bin:byte 0", "no plausible PLOT3D grid header");
+    test::expectInputError(readAs(negative + good.substr(12)), "badxyz.bin:byte 0", "no plausible PLOT3D grid header");
     // A NaN coordinate, named by its byte offset: X of point 4 at 12 + 4 * 4.
     std::string nan = good;
     put32(nan, 0, true);
     nan = good.substr(0, 28) + std::string("\x7f\xc0\x00\x00", 4) + good.substr(32);
-    expectInputError(readAs(nan), "badxyz.bin:byte 28", "X of point 4 is not finite");
+    test::expectInputError(readAs(nan), "badxyz.bin:byte 28", "X of point 4 is not finite");
     // Record markers that do not frame the record.
     GridSpec m;
     m.markers = true;
     std::string marked = gridFile(m);
     marked[marked.size() - 1] ^= 1;
-    expectInputError(readAs(marked), "badxyz.bin:byte 20", "Fortran record markers of the grid record are 144 and 145");
+    test::expectInputError(readAs(marked), "badxyz.bin:byte 20", "Fortran record markers of the grid record are 144 and 145");
     // A q file whose dimensions differ from the grid's.
     const std::string dir = test::tempDir();
     std::ofstream(dir + "/axyz.bin", std::ios::binary) << good;
     GridSpec other;
     other.ni = 4;
     std::ofstream(dir + "/aq.bin", std::ios::binary) << qFile(other);
-    expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), {}); }, "aq.bin:byte 0",
+    test::expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), {}); }, "aq.bin:byte 0",
                      "q file dimensions 4 x 2 x 2 do not match the grid's 3 x 2 x 2");
     // A truncated q file.
     std::string q = qFile(g);
     std::ofstream(dir + "/aq.bin", std::ios::binary) << q.substr(0, q.size() - 8);
-    expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), {}); }, "aq.bin:byte",
+    test::expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), {}); }, "aq.bin:byte",
                      "file is truncated");
     // A directory with two grid files.
     std::ofstream(dir + "/bxyz.bin", std::ios::binary) << good;
-    expectInputError([&] { readPlot3d("", dir, testLoader(), {}); }, dir,
+    test::expectInputError([&] { readPlot3d("", dir, testLoader(), {}); }, dir,
                      "more than one PLOT3D grid file in the directory: axyz.bin, bxyz.bin");
-    expectInputError([&] { readPlot3d("", test::tempDir(), testLoader(), {}); }, "",
+    test::expectInputError([&] { readPlot3d("", test::tempDir(), testLoader(), {}); }, "",
                      "no PLOT3D grid file (a name containing \"xyz\"");
     const std::string lonelyQ = test::writeTempFile("lonely.q", qFile(g));
-    expectInputError([&] { readPlot3d(test::readFile(lonelyQ), lonelyQ, testLoader(), {}); }, "lonely.q",
+    test::expectInputError([&] { readPlot3d(test::readFile(lonelyQ), lonelyQ, testLoader(), {}); }, "lonely.q",
                      "this is a PLOT3D q file and no grid file");
     // Over the vertex limit.
     ReadLimits small;
     small.maxVertices = 11;
-    expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), small); }, "axyz.bin:byte 0",
+    test::expectInputError([&] { readPlot3d(good, dir + "/axyz.bin", testLoader(), small); }, "axyz.bin:byte 0",
                      "no plausible PLOT3D grid header");
 }
 

@@ -66,6 +66,24 @@ std::string readFile(const std::string &path) {
     return ss.str();
 }
 
+std::string replaced(std::string s, const std::string &from, const std::string &to) {
+    const size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) s.replace(at, from.size(), to);
+    return s;
+}
+
+void expectInputError(const std::function<void()> &read, const std::string &location, const std::string &what) {
+    try {
+        read();
+        ADD_FAILURE() << "no InputError; expected " << what;
+    } catch (const InputError &e) {
+        EXPECT_NE(std::string(e.what()).find(location), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+        EXPECT_EQ(e.exitCode(), kExitInvalidInput);
+    }
+}
+
 CommandResult runTetscan(const std::string &args) {
     std::string dir = tempDir();
     std::string outPath = dir + "/stdout", errPath = dir + "/stderr";

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 
 namespace tetscan::test {
@@ -17,6 +18,11 @@ std::string tempDir();
 std::string writeTempFile(const std::string &name, const std::string &content);
 // The whole file as bytes; throws InputError if it cannot be opened.
 std::string readFile(const std::string &path);
+// `s` with the first occurrence of `from` replaced by `to` (a test failure if there is none).
+std::string replaced(std::string s, const std::string &from, const std::string &to);
+// Expects `read` to throw an InputError whose message contains `location` (e.g. "bad.msh:line 3") and
+// `what`, with exit code 1.
+void expectInputError(const std::function<void()> &read, const std::string &location, const std::string &what);
 
 struct CommandResult {
     int exitCode = -1;

@@ -14,13 +14,6 @@
 namespace tetscan {
 namespace {
 
-std::string fileBytes(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 const std::string kTwoTets = R"(# vtk DataFile Version 3.0
 two tetrahedra
 ASCII
@@ -39,13 +32,6 @@ SCALARS temperature double 1
 LOOKUP_TABLE default
 0 1 2 3 6
 )";
-
-std::string replaced(std::string s, const std::string &from, const std::string &to) {
-    size_t at = s.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) s.replace(at, from.size(), to);
-    return s;
-}
 
 // Expects readVtkLegacy to throw an InputError whose message is "name:where: ..." and contains `what`.
 void expectError(const std::string &content, const std::string &where, const std::string &what) {
@@ -124,7 +110,7 @@ TEST(VtkLegacyReader, ReadsVtk51OffsetsConnectivityLayout) {
 }
 
 TEST(VtkLegacyReader, ReadsVtk51LayoutInAscii) {
-    std::string s = replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3\n4 1 2 3 4\n",
+    std::string s = test::replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3\n4 1 2 3 4\n",
                              "CELLS 3 8\nOFFSETS vtktypeint64\n0 4 8\nCONNECTIVITY vtktypeint64\n0 1 2 3 1 2 3 4\n");
     expectTwoTets(readVtkLegacy(s, "a.vtk", {}), false);
 }
@@ -204,7 +190,7 @@ TEST(VtkLegacyReader, AcceptsCrlfLineEndingsAndUtf8Bom) {
 }
 
 TEST(VtkLegacyReader, AcceptsCrlfHeaderLinesInBinaryFile) {
-    std::string bytes = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
+    std::string bytes = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
     // Header lines end with CRLF; the binary data still starts right after each LF.
     std::string converted;
     size_t lineStart = 0;
@@ -230,52 +216,52 @@ TEST(VtkLegacyReader, RejectsEmptyFile) {
 
 TEST(VtkLegacyReader, RejectsOtherHeadersAndDatasets) {
     expectError("hello\n", "line 1", "first line must start with \"# vtk DataFile Version\"");
-    expectError(replaced(kTwoTets, "ASCII", "TEXT"), "line 3", "expected ASCII or BINARY");
-    expectError(replaced(kTwoTets, "UNSTRUCTURED_GRID", "POLYDATA"), "line 4", "DATASET POLYDATA is not supported");
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS 5 bit"), "line 5", "data type bit is not supported");
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS 5 quaternion"), "line 5", "unknown data type \"quaternion\"");
+    expectError(test::replaced(kTwoTets, "ASCII", "TEXT"), "line 3", "expected ASCII or BINARY");
+    expectError(test::replaced(kTwoTets, "UNSTRUCTURED_GRID", "POLYDATA"), "line 4", "DATASET POLYDATA is not supported");
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS 5 bit"), "line 5", "data type bit is not supported");
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS 5 quaternion"), "line 5", "unknown data type \"quaternion\"");
     expectError(kTwoTets + "BOGUS 1\n", "line 18", "unknown keyword \"BOGUS\"");
 }
 
 TEST(VtkLegacyReader, RejectsHeaderCountsLargerThanTheData) {
     // ASCII: the sixth point runs into the next keyword.
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS 6 float"), "line 8",
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS 6 float"), "line 8",
                 "expected a number for point coordinate, got \"CELLS\"");
     // ASCII at the end of the file.
-    expectError(replaced(kTwoTets, "0 1 2 3 6\n", "0 1 2 3\n"), "line 18", "unexpected end of file, expected SCALARS value");
+    expectError(test::replaced(kTwoTets, "0 1 2 3 6\n", "0 1 2 3\n"), "line 18", "unexpected end of file, expected SCALARS value");
     // BINARY: checked against the bytes left before reading.
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
-    std::string more = replaced(bin, "POINTS 5 float", "POINTS 50 float");
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
+    std::string more = test::replaced(bin, "POINTS 5 float", "POINTS 50 float");
     expectError(more, "byte " + std::to_string(more.find("POINTS 50 float\n") + 16), "file is truncated: POINTS needs 600 bytes");
 }
 
 TEST(VtkLegacyReader, RejectsAbsurdCountsBeforeAllocating) {
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS 2147483648 float"), "line 5",
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS 2147483648 float"), "line 5",
                 "point count 2147483648 exceeds the limit 2147483647");
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS -5 float"), "line 5", "point count is negative: -5");
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS 99999999999999999999 float"), "line 5", "out of range");
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS -5 float"), "line 5", "point count is negative: -5");
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS 99999999999999999999 float"), "line 5", "out of range");
     // Within the limits but far more than the file can hold: rejected without allocating 16 GB.
-    expectError(replaced(kTwoTets, "CELLS 2 10", "CELLS 2 2000000000"), "line 8",
+    expectError(test::replaced(kTwoTets, "CELLS 2 10", "CELLS 2 2000000000"), "line 8",
                 "declares 2000000000 values but the rest of the file holds at most");
-    expectError(replaced(kTwoTets, "CELLS 2 10", "CELLS 2147483648 10"), "line 8", "cell count 2147483648 exceeds the limit");
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
-    std::string huge = replaced(bin, "CELLS 2 10", "CELLS 2 2000000000");
+    expectError(test::replaced(kTwoTets, "CELLS 2 10", "CELLS 2147483648 10"), "line 8", "cell count 2147483648 exceeds the limit");
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
+    std::string huge = test::replaced(bin, "CELLS 2 10", "CELLS 2 2000000000");
     expectError(huge, "byte " + std::to_string(huge.find("CELLS 2 2000000000\n") + 19),
                 "file is truncated: CELLS needs 8000000000 bytes");
 }
 
 TEST(VtkLegacyReader, RejectsByteCountsThatOverflow) {
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary_field_first.vtk"));
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary_field_first.vtk"));
     // 2^30 components x 2^33 tuples x 8 bytes = 2^66.
-    expectError(replaced(bin, "TimeValue 1 1 double", "TimeValue 1073741824 8589934592 double"), "line 6",
+    expectError(test::replaced(bin, "TimeValue 1 1 double", "TimeValue 1073741824 8589934592 double"), "line 6",
                 "overflow a 64-bit byte count");
     // 2^33 x 2^33 values overflow before the type size is applied.
-    expectError(replaced(kTwoTets, "POINT_DATA 5\n", "FIELD f 1\na 8589934592 8589934592 float\nPOINT_DATA 5\n"), "line 15",
+    expectError(test::replaced(kTwoTets, "POINT_DATA 5\n", "FIELD f 1\na 8589934592 8589934592 float\nPOINT_DATA 5\n"), "line 15",
                 "components x tuples overflows");
 }
 
 TEST(VtkLegacyReader, RejectsTruncatedFiles) {
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
     size_t cells = bin.find("CELLS 2 10\n") + 11;
     expectError(bin.substr(0, cells + 13), "byte " + std::to_string(cells), "file is truncated: CELLS needs 40 bytes, 13 remain");
     // ASCII: a count larger than the text left is caught before reading; a cut inside the last record after.
@@ -286,9 +272,9 @@ TEST(VtkLegacyReader, RejectsTruncatedFiles) {
 }
 
 TEST(VtkLegacyReader, RejectsIndicesOutOfRangeOrNegative) {
-    expectError(replaced(kTwoTets, "4 1 2 3 4", "4 1 2 3 5"), "line 10", "cell 1 refers to point 5, but there are only 5 points");
-    expectError(replaced(kTwoTets, "4 1 2 3 4", "4 1 -2 3 4"), "line 10", "cell 1 refers to point -2, a negative index");
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
+    expectError(test::replaced(kTwoTets, "4 1 2 3 4", "4 1 2 3 5"), "line 10", "cell 1 refers to point 5, but there are only 5 points");
+    expectError(test::replaced(kTwoTets, "4 1 2 3 4", "4 1 -2 3 4"), "line 10", "cell 1 refers to point -2, a negative index");
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
     size_t data = bin.find("CELLS 2 10\n") + 11;
     std::string bad = bin;
     bad[data + 4 * 9 + 3] = 9; // the last index of cell 1 (big-endian int32) becomes 9
@@ -300,9 +286,9 @@ TEST(VtkLegacyReader, RejectsIndicesOutOfRangeOrNegative) {
 }
 
 TEST(VtkLegacyReader, RejectsNonFiniteCoordinates) {
-    expectError(replaced(kTwoTets, "0 0 1  1 1 1", "0 0 1  nan 1 1"), "line 7", "point coordinate is not finite");
-    expectError(replaced(kTwoTets, "0 0 1  1 1 1", "0 0 1  1 inf 1"), "line 7", "point coordinate is not finite");
-    std::string bin = fileBytes(test::testData("vtk/two_tets_binary.vtk"));
+    expectError(test::replaced(kTwoTets, "0 0 1  1 1 1", "0 0 1  nan 1 1"), "line 7", "point coordinate is not finite");
+    expectError(test::replaced(kTwoTets, "0 0 1  1 1 1", "0 0 1  1 inf 1"), "line 7", "point coordinate is not finite");
+    std::string bin = test::readFile(test::testData("vtk/two_tets_binary.vtk"));
     size_t data = bin.find("POINTS 5 float\n") + 15;
     std::string bad = bin;
     const char nanBits[4] = {'\x7f', '\xc0', 0, 0}; // big-endian float NaN
@@ -311,36 +297,36 @@ TEST(VtkLegacyReader, RejectsNonFiniteCoordinates) {
 }
 
 TEST(VtkLegacyReader, RejectsNonNumericTokens) {
-    expectError(replaced(kTwoTets, "0 1 0\n", "0 one 0\n"), "line 6", "expected a number for point coordinate, got \"one\"");
-    expectError(replaced(kTwoTets, "4 0 1 2 3", "4 0 1 x 3"), "line 9", "expected an integer for point index, got \"x\"");
-    expectError(replaced(kTwoTets, "POINTS 5 float", "POINTS five float"), "line 5",
+    expectError(test::replaced(kTwoTets, "0 1 0\n", "0 one 0\n"), "line 6", "expected a number for point coordinate, got \"one\"");
+    expectError(test::replaced(kTwoTets, "4 0 1 2 3", "4 0 1 x 3"), "line 9", "expected an integer for point index, got \"x\"");
+    expectError(test::replaced(kTwoTets, "POINTS 5 float", "POINTS five float"), "line 5",
                 "expected an integer for the point count, got \"five\"");
 }
 
 TEST(VtkLegacyReader, RejectsCellTypesThatCannotBecomeTetrahedra) {
-    expectError(replaced(kTwoTets, "10\n10\n", "10\n99\n"), "line 12", "cell 1 has unknown VTK cell type 99");
-    expectError(replaced(replaced(replaced(kTwoTets, "10\n10\n", "10\n5\n"), "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
+    expectError(test::replaced(kTwoTets, "10\n10\n", "10\n99\n"), "line 12", "cell 1 has unknown VTK cell type 99");
+    expectError(test::replaced(test::replaced(test::replaced(kTwoTets, "10\n10\n", "10\n5\n"), "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
                 "line 12",
                 "cell 1 has VTK type 5 (triangle), which cannot be split into tetrahedra");
-    expectError(replaced(kTwoTets, "10\n10\n", "10\n300\n"), "line 13", "cell type 1 is 300, outside [0, 255]");
-    expectError(replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3", "CELLS 2 9\n3 0 1 2"), "line 9",
+    expectError(test::replaced(kTwoTets, "10\n10\n", "10\n300\n"), "line 13", "cell type 1 is 300, outside [0, 255]");
+    expectError(test::replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3", "CELLS 2 9\n3 0 1 2"), "line 9",
                 "cell 0 (tetra) has 3 points, expected 4");
-    expectError(replaced(kTwoTets, "CELL_TYPES 2\n10\n10\n", "CELL_TYPES 1\n10\n"), "line 12",
+    expectError(test::replaced(kTwoTets, "CELL_TYPES 2\n10\n10\n", "CELL_TYPES 1\n10\n"), "line 12",
                 "there are 1 cell types but 2 cells");
 }
 
 TEST(VtkLegacyReader, RejectsWrongNumberOfScalars) {
-    expectError(replaced(kTwoTets, "POINT_DATA 5\nSCALARS temperature double 1\nLOOKUP_TABLE default\n0 1 2 3 6",
+    expectError(test::replaced(kTwoTets, "POINT_DATA 5\nSCALARS temperature double 1\nLOOKUP_TABLE default\n0 1 2 3 6",
                          "POINT_DATA 4\nSCALARS temperature double 1\nLOOKUP_TABLE default\n0 1 2 3"),
                 "line 17", "array \"temperature\" has 4 values but there are 5 points");
     expectError(kTwoTets + "CELL_DATA 3\nSCALARS m int\nLOOKUP_TABLE default\n1 2 3\n", "line 21",
                 "array \"m\" has 3 values but there are 2 cells");
-    expectError(replaced(kTwoTets, "0 1 2 3 6", "0 1 2 3 6 7"), "line 17", "unknown keyword \"7\"");
+    expectError(test::replaced(kTwoTets, "0 1 2 3 6", "0 1 2 3 6 7"), "line 17", "unknown keyword \"7\"");
 }
 
 TEST(VtkLegacyReader, RejectsInconsistentCellLists) {
-    expectError(replaced(kTwoTets, "CELLS 2 10", "CELLS 2 11"), "line 10", "the cell list size is 11 but the 2 cells use 10");
-    expectError(replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3", "CELLS 2 10\n9 0 1 2 3"), "line 9",
+    expectError(test::replaced(kTwoTets, "CELLS 2 10", "CELLS 2 11"), "line 10", "the cell list size is 11 but the 2 cells use 10");
+    expectError(test::replaced(kTwoTets, "CELLS 2 10\n4 0 1 2 3", "CELLS 2 10\n9 0 1 2 3"), "line 9",
                 "cell 0 has 9 points; the cell list size leaves room for 8");
 }
 

@@ -11,20 +11,6 @@
 namespace tetscan {
 namespace {
 
-std::string fileBytes(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-std::string replaced(std::string s, const std::string &from, const std::string &to) {
-    size_t at = s.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) s.replace(at, from.size(), to);
-    return s;
-}
-
 void expectError(const std::string &content, const std::string &where, const std::string &what) {
     try {
         readVtkXml(content, "bad.vtu", ReadLimits{});
@@ -156,40 +142,40 @@ TEST(VtuReader, ReadsAsciiWithCrlfAndBom) {
 TEST(VtuReader, RejectsEmptyAndForeignFiles) {
     expectError("", "line 1", "the file is empty");
     expectError("<?xml version=\"1.0\"?>\n<Other/>\n", "line 1", "no <VTKFile> element");
-    expectError(replaced(kAscii, "UnstructuredGrid\" version", "PolyData\" version"), "line 2",
+    expectError(test::replaced(kAscii, "UnstructuredGrid\" version", "PolyData\" version"), "line 2",
                 "VTKFile type \"PolyData\" is not supported");
-    expectError(replaced(kAscii, "byte_order=\"LittleEndian\"", "compressor=\"vtkLZ4DataCompressor\""), "line 2",
+    expectError(test::replaced(kAscii, "byte_order=\"LittleEndian\"", "compressor=\"vtkLZ4DataCompressor\""), "line 2",
                 "compressor \"vtkLZ4DataCompressor\" is not supported");
-    expectError(replaced(kAscii, "version=\"1.0\" byte_order", "header_type=\"UInt16\" byte_order"), "line 2",
+    expectError(test::replaced(kAscii, "version=\"1.0\" byte_order", "header_type=\"UInt16\" byte_order"), "line 2",
                 "header_type \"UInt16\" is neither UInt32 nor UInt64");
 }
 
 TEST(VtuReader, RejectsMalformedXml) {
     expectError(kAscii.substr(0, kAscii.find("</Points>")), "line 8", "unexpected end of file: <Points> is not closed");
-    expectError(replaced(kAscii, "</Points>", "</Point>"), "line 13", "end tag </Point> does not match <Points> (line 8)");
-    expectError(replaced(kAscii, "format=\"ascii\">0 1 2 3</DataArray>\n      </PointData>", "format=ascii>0 1 2 3</DataArray>\n      </PointData>"),
+    expectError(test::replaced(kAscii, "</Points>", "</Point>"), "line 13", "end tag </Point> does not match <Points> (line 8)");
+    expectError(test::replaced(kAscii, "format=\"ascii\">0 1 2 3</DataArray>\n      </PointData>", "format=ascii>0 1 2 3</DataArray>\n      </PointData>"),
                 "line 6", "the value of attribute format is not quoted");
 }
 
 TEST(VtuReader, RejectsCountsThatDoNotMatchTheArrays) {
-    expectError(replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"5\""), "line 12",
+    expectError(test::replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"5\""), "line 12",
                 "has 12 values, expected 15");
-    expectError(replaced(kAscii, ">0 1 2 3</DataArray>\n      </PointData>", ">0 1 2      </DataArray>\n      </PointData>"), "line 6",
+    expectError(test::replaced(kAscii, ">0 1 2 3</DataArray>\n      </PointData>", ">0 1 2      </DataArray>\n      </PointData>"), "line 6",
                 "DataArray \"s\" (line 6) has 3 values, expected 4");
-    expectError(replaced(kAscii, ">0 1 2 3</DataArray>\n      </PointData>", ">0 1 2 3 4</DataArray>\n      </PointData>"),
+    expectError(test::replaced(kAscii, ">0 1 2 3</DataArray>\n      </PointData>", ">0 1 2 3 4</DataArray>\n      </PointData>"),
                 "line 6", "has more than the expected 4 values");
-    expectError(replaced(kAscii, "Name=\"offsets\" format=\"ascii\">4<", "Name=\"offsets\" format=\"ascii\">3<"), "line 16",
+    expectError(test::replaced(kAscii, "Name=\"offsets\" format=\"ascii\">4<", "Name=\"offsets\" format=\"ascii\">3<"), "line 16",
                 "the last offset is 3 but connectivity has 4 entries");
 }
 
 TEST(VtuReader, RejectsAbsurdCountsBeforeAllocating) {
-    expectError(replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"2147483648\""), "line 4",
+    expectError(test::replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"2147483648\""), "line 4",
                 "NumberOfPoints 2147483648 exceeds the limit 2147483647");
-    expectError(replaced(kAscii, "NumberOfCells=\"1\"", "NumberOfCells=\"-1\""), "line 4", "NumberOfCells is negative: -1");
-    expectError(replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"100000000\""), "line 9",
+    expectError(test::replaced(kAscii, "NumberOfCells=\"1\"", "NumberOfCells=\"-1\""), "line 4", "NumberOfCells is negative: -1");
+    expectError(test::replaced(kAscii, "NumberOfPoints=\"4\"", "NumberOfPoints=\"100000000\""), "line 9",
                 "DataArray (line 9) should hold 300000000 values but its text has room for at most 27");
     // A binary header claiming 4 GB for an array of 5 floats.
-    std::string raw = fileBytes(test::testData("vtu/two_tets_appended_raw.vtu"));
+    std::string raw = test::readFile(test::testData("vtu/two_tets_appended_raw.vtu"));
     size_t data = raw.find('_', raw.find("<AppendedData")) + 1;
     raw.replace(data, 4, "\xff\xff\xff\xff");
     expectError(raw, "byte " + std::to_string(data), "holds 4294967295 bytes, expected 60");
@@ -221,7 +207,7 @@ TEST(VtuReader, RejectsByteCountsThatOverflow) {
 }
 
 TEST(VtuReader, RejectsTruncatedAndCorruptBinaryData) {
-    std::string raw = fileBytes(test::testData("vtu/two_tets_appended_raw.vtu"));
+    std::string raw = test::readFile(test::testData("vtu/two_tets_appended_raw.vtu"));
     size_t data = raw.find('_', raw.find("<AppendedData")) + 1;
     const std::string pointsTag = "Name=\"Points\" NumberOfComponents=\"3\" format=\"appended\" offset=\"";
     size_t points = raw.find(pointsTag);
@@ -232,14 +218,14 @@ TEST(VtuReader, RejectsTruncatedAndCorruptBinaryData) {
     expectError(raw.substr(0, data + 10), "line 14",
                 "offset " + std::to_string(pointsData - data) + " lies past the end of the appended data (10 bytes)");
 
-    std::string zipped = fileBytes(test::testData("vtu/two_tets_appended_raw_zlib.vtu"));
+    std::string zipped = test::readFile(test::testData("vtu/two_tets_appended_raw_zlib.vtu"));
     size_t zdata = zipped.find('_', zipped.find("<AppendedData")) + 1;
     // The first array's header: 3 words and 4 block sizes (60 bytes in 16-byte blocks), then zlib data.
     std::string corrupt = zipped;
     corrupt[zdata + 7 * 4 + 2] ^= 0x55;
     expectError(corrupt, "byte " + std::to_string(zdata), "zlib block 0 is corrupt");
 
-    std::string b64 = fileBytes(test::testData("vtu/two_tets_base64.vtu"));
+    std::string b64 = test::readFile(test::testData("vtu/two_tets_base64.vtu"));
     size_t text = b64.find("format=\"binary\">") + 16;
     size_t firstChar = b64.find_first_not_of(" \n", text);
     b64[firstChar + 5] = '*';
@@ -247,14 +233,14 @@ TEST(VtuReader, RejectsTruncatedAndCorruptBinaryData) {
 }
 
 TEST(VtuReader, RejectsIndicesOutOfRangeOrNegative) {
-    expectError(replaced(kAscii, ">0 1 2 3</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\"",
+    expectError(test::replaced(kAscii, ">0 1 2 3</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\"",
                          ">0 1 2 4</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\""),
                 "line 15", "DataArray \"connectivity\" (line 15) value 3 is 4, outside [0, 3]");
-    expectError(replaced(kAscii, ">0 1 2 3</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\"",
+    expectError(test::replaced(kAscii, ">0 1 2 3</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\"",
                          ">0 -1 2 3</DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\""),
                 "line 15", "value 1 is -1, outside [0, 3]");
     // The same in binary data: named by array and byte.
-    std::string raw = fileBytes(test::testData("vtu/two_tets_appended_raw.vtu"));
+    std::string raw = test::readFile(test::testData("vtu/two_tets_appended_raw.vtu"));
     size_t at = raw.find("Name=\"connectivity\" format=\"appended\" offset=\"");
     ASSERT_NE(at, std::string::npos);
     size_t offset = std::stoul(raw.substr(at + 46));
@@ -264,20 +250,20 @@ TEST(VtuReader, RejectsIndicesOutOfRangeOrNegative) {
 }
 
 TEST(VtuReader, RejectsNonFiniteCoordinatesAndNonNumericTokens) {
-    expectError(replaced(kAscii, "0 1 0 0 0 1", "0 1 0 0 nan 1"), "line 9", "coordinate 1 of point 3 is not finite");
-    expectError(replaced(kAscii, "0 1 0 0 0 1", "0 1 0 0 zero 1"), "line 11",
+    expectError(test::replaced(kAscii, "0 1 0 0 0 1", "0 1 0 0 nan 1"), "line 9", "coordinate 1 of point 3 is not finite");
+    expectError(test::replaced(kAscii, "0 1 0 0 0 1", "0 1 0 0 zero 1"), "line 11",
                 "expected a number for array value, got \"zero\"");
 }
 
 TEST(VtuReader, RejectsCellsThatCannotBecomeTetrahedra) {
-    expectError(replaced(kAscii, "format=\"ascii\">10<", "format=\"ascii\">5<"), "line 17",
+    expectError(test::replaced(kAscii, "format=\"ascii\">10<", "format=\"ascii\">5<"), "line 17",
                 "cell 0 has VTK type 5 (triangle), which cannot be split into tetrahedra");
-    expectError(replaced(kAscii, "format=\"ascii\">10<", "format=\"ascii\">77<"), "line 17",
+    expectError(test::replaced(kAscii, "format=\"ascii\">10<", "format=\"ascii\">77<"), "line 17",
                 "cell 0 has unknown VTK cell type 77");
-    expectError(replaced(kAscii, "<DataArray type=\"UInt8\" Name=\"types\"",
+    expectError(test::replaced(kAscii, "<DataArray type=\"UInt8\" Name=\"types\"",
                          "<DataArray type=\"Int32\" Name=\"faces\" format=\"ascii\">0</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\""),
                 "line 14", "polyhedron cells (faces/faceoffsets) cannot be split");
-    expectError(replaced(kAscii, "type=\"UInt8\" Name=\"types\"", "type=\"Float32\" Name=\"types\""), "line 17",
+    expectError(test::replaced(kAscii, "type=\"UInt8\" Name=\"types\"", "type=\"Float32\" Name=\"types\""), "line 17",
                 "must have an integer type, not Float32");
 }
 

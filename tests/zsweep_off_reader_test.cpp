@@ -17,15 +17,9 @@ namespace tetscan {
 namespace {
 
 void expectInputError(const std::string &content, const std::string &where, const std::string &what) {
-    try {
-        readZSweepOff(content, "bad.off", {});
-        FAIL() << "no InputError; expected " << what;
-    } catch (const InputError &e) {
-        EXPECT_NE(std::string(e.what()).find("bad.off:" + where + ": "), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-        EXPECT_EQ(e.exitCode(), kExitInvalidInput);
-    }
+    test::expectInputError([&] { readZSweepOff(content, "bad.off", {}); }, "bad.off:" + where + ": ", what);
 }
+
 
 TEST(ZSweepOffReader, ReadsASingleTetrahedronWithItsScalar) {
     const std::string path = test::testData("off/tet.off");
