@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -522,6 +523,199 @@ TEST(Integrator, ColourIsContinuousAcrossTheFastPathSwitches) {
         EXPECT_LE(maxChannelError(segmentOf(accurate, s0, s1, 0.3), want), kAccurateRelativeError * double(want.a))
             << "s = " << s0 << " -> " << s1;
     }
+}
+
+
+// ---- The single-piece fast path (docs/integrators.md, "Single-piece fast path") --------------------
+// The a-priori bound of the docs, recomputed here in long double with the test's own Gauss nodes: for a
+// rule of n nodes on [0, 1] and the normalised depth profile P (P(0) = 0, P(1) = 1, Taylor coefficients
+// majorised by those of Pi below), |J - Q_n| <= sum_{m >= 2n} |E_n[t^m]| [t^m] exp(D Pi(t)).
+Real fastPathBound(int n, Real depth, Real nu, Real lambda) {
+    const Gauss gauss(n);
+    constexpr int kM = 160;
+    Real sigma = 0, lambdaPower = 1; // sigma = sum_j lambda^(j-1) / (j (j+1))
+    for (int j = 1; j < 400; ++j, lambdaPower *= lambda) sigma += lambdaPower / (Real(j) * (j + 1));
+    std::vector<Real> pi(kM + 1, 0), c(kM + 1, 0);
+    pi[1] = 1 + nu * sigma;
+    lambdaPower = 1;
+    for (int j = 1; j < kM; ++j, lambdaPower *= lambda) pi[size_t(j) + 1] = nu * lambdaPower / (Real(j) * (j + 1));
+    c[0] = 1; // c_m = [t^m] exp(D Pi(t)), from (exp)' = D Pi' exp
+    for (int m = 1; m <= kM; ++m) {
+        Real sum = 0;
+        for (int i = 1; i <= m; ++i) sum += i * pi[size_t(i)] * c[size_t(m - i)];
+        c[size_t(m)] = depth * sum / m;
+    }
+    Real bound = 0;
+    for (int m = 2 * n; m <= kM; ++m) {
+        Real rule = 0;
+        for (size_t i = 0; i < gauss.x.size(); ++i) rule += gauss.w[i] / 2 * std::pow((gauss.x[i] + 1) / 2, Real(m));
+        bound += std::fabs(1 / Real(m + 1) - rule) * c[size_t(m)];
+    }
+    // Beyond kM: Cauchy on |t| = 2 (inside the radius 1 / lambda) gives c_m <= exp(D Pi(2)) 2^-m, and
+    // |E_n[t^m]| <= 1.
+    Real pi2 = 0;
+    for (int m = 1; m <= kM; ++m) pi2 += pi[size_t(m)] * std::pow(Real(2), Real(m));
+    return bound + std::exp(depth * pi2) * std::pow(Real(2), Real(-kM));
+}
+
+TEST(FastPath, AprioriBoundHoldsAtTheBoxCorners) {
+    // The boxes of accurate_integrator.cpp: D <= 1/4, r <= 1/32, nu' = 2 r / Gm <= 1/8 (n = 3), 1 (n = 4),
+    // 3 (n = 5). In the bound's variables lambda = 2 rho / (1 + rho) <= 2 r / (1 - r) and nu = |lambda| / Gm
+    // <= nu' / (1 - r). The bound grows with D, nu and lambda, so each corner bounds its box.
+    const Real depth = 0.25, r = 1.0L / 32, lambda = 2 * r / (1 - r);
+    const Real absorbed = -std::expm1(-depth);
+    for (auto [n, slope] : {std::pair{3, 0.125L}, std::pair{4, 1.0L}, std::pair{5, 3.0L}}) {
+        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
+        std::printf("[ measured ] fast path n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
+                    double(bound));
+        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
+    }
+    // The bound is not vacuous: one step beyond each box it exceeds the budget for the smaller rule.
+    EXPECT_GT(fastPathBound(3, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    EXPECT_GT(fastPathBound(4, depth, 3.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+}
+
+// A segment of the ramp map a(s) = s (unit distance 1) with mid-opacity am, half-change h (signed: h < 0
+// runs down the ramp) and optical depth `depth`: its length comes from the reference mean extinction.
+struct RampSegment {
+    double sFront, sBack, length;
+};
+RampSegment rampSegment(double am, double h, double depth) {
+    const Real a1 = am - h, a2 = am + h;
+    auto bigG = [](Real a) { return (1 - a) * std::log1p(-a) + a; }; // antiderivative of -ln(1 - a)
+    const Real meanG = h == 0 ? -std::log1p(-Real(am)) : (bigG(a2) - bigG(a1)) / (a2 - a1);
+    return {double(a1), double(a2), double(depth / meanG)};
+}
+// The relative slope nu' = 2 r / Gm of a ramp segment (the fast path's third box coordinate).
+double rampSlope(double am, double h) {
+    const RampSegment seg = rampSegment(am, h, 1.0); // length = 1 / Gm
+    return 2 * std::fabs(h) / (1 - am) * seg.length;
+}
+// The |h| at mid-opacity am where nu' reaches `slope` (bisection: nu' grows with |h|).
+double halfChangeForSlope(double am, double slope) {
+    double lo = 0, hi = am;
+    for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (rampSlope(am, mid) < slope ? lo : hi) = mid;
+    }
+    return lo;
+}
+
+TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
+    // The opacity ramp a(s) = s; the colour ramps from black to white across each segment alone (its map
+    // points just outside the segment), so the colour change dc is about 1, the worst the bound allows.
+    auto rampWithColourAcross = [](double s0, double s1) {
+        const double lo = std::min(s0, s1), hi = std::max(s0, s1), margin = 1e-3 * (hi - lo);
+        return TransferFunction({{lo - margin, 0, 0, 0}, {hi + margin, 1, 1, 1}}, {{0, 0.0}, {1, 1.0}}, 1.0);
+    };
+    struct Case {
+        const char *what;
+        double am, h, depth;
+        bool fast;
+        int order; // expected Gauss order (0: a closed form)
+    };
+    const double kIn = 1 - 1e-6, kOut = 1 + 1e-6; // either side of a limit, far beyond rounding
+    std::vector<Case> cases = {
+        {"ratio 1/32, inside", 0.5, 0.5 / 32 * kIn, 0.2, true, 3},
+        {"ratio 1/32, outside", 0.5, 0.5 / 32 * kOut, 0.2, false, 0},
+        {"dense, ratio 1/32, inside", 0.999, 0.001 / 32 * kIn, 0.2, true, 3},
+        {"dense, ratio 1/32, outside", 0.999, 0.001 / 32 * kOut, 0.2, false, 0},
+        {"depth 1/4, inside", 0.3, 0.003, 0.25 * kIn, true, 3},
+        {"depth 1/4, outside", 0.3, 0.003, 0.25 * kOut, false, 0},
+        {"dense, depth 1/4, inside", 0.9999, 1e-6, 0.25 * kIn, true, 3},
+        {"dense, depth 1/4, outside", 0.9999, 1e-6, 0.25 * kOut, false, 0},
+        {"faint, slope 1/8, inside", 0.01, halfChangeForSlope(0.01, 0.125 * kIn), 0.25 * kIn, true, 3},
+        {"faint, slope 1/8, outside", 0.01, halfChangeForSlope(0.01, 0.125 * kOut), 0.25 * kIn, true, 4},
+        {"faint, slope 1, inside", 0.01, halfChangeForSlope(0.01, kIn), 0.25 * kIn, true, 4},
+        {"faint, slope 1, outside", 0.01, halfChangeForSlope(0.01, kOut), 0.25 * kIn, true, 5},
+        {"faint, from opacity 0", 0.01, 0.01, 0.25 * kIn, true, 5},
+        {"faint, from opacity 0, thin", 1e-6, 1e-6, 1e-5, true, 5},
+    };
+    for (const Case &c : cases)
+        for (double sign : {1.0, -1.0}) { // up and down the ramp: both directions of the field
+            const RampSegment seg = rampSegment(c.am, sign * c.h, c.depth);
+            const TransferFunction tf = rampWithColourAcross(seg.sFront, seg.sBack);
+            const ReferenceTf ref(tf);
+            const AccurateIntegrator accurate(tf);
+            AccurateIntegrator::Work work;
+            Rgba own;
+            ASSERT_TRUE(accurate.segmentColor(seg.sFront, seg.sBack, seg.length, own, &work)) << c.what;
+            EXPECT_EQ(work.fastPath, c.fast) << c.what << " sign " << sign;
+            if (c.fast) {
+                EXPECT_EQ(work.maxOrder, c.order) << c.what << " sign " << sign;
+            }
+            const RefResult want = referenceSegment(ref, seg.sFront, seg.sBack, seg.length);
+            EXPECT_LE(maxChannelError(own, want), kAccurateRelativeError * double(want.a))
+                << c.what << " sign " << sign << ": " << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
+            EXPECT_NEAR(double(want.a), 1 - std::exp(-c.depth), 1e-12) << c.what; // the segment is the intended one
+        }
+    // Constant opacity, varying colour: the closed form J = (1 - e^-D) / D, on both sides of depth 1/8 (its
+    // series switch) and 1/4 (the box), both directions.
+    const TransferFunction flat({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.4}, {1, 0.4}}, 1.0);
+    const ReferenceTf flatRef(flat);
+    AccurateIntegrator flatIntegrator(flat);
+    const double g = double(-std::log1p(-Real(0.4)));
+    for (double depth : {0.125 * kIn, 0.125 * kOut, 0.25 * kIn, 0.25 * kOut})
+        for (auto [sF, sB] : {std::pair{0.2, 0.3}, std::pair{0.3, 0.2}}) {
+            AccurateIntegrator::Work work;
+            Rgba own;
+            ASSERT_TRUE(flatIntegrator.segmentColor(sF, sB, depth / g, own, &work));
+            EXPECT_EQ(work.fastPath, depth < 0.25) << "D=" << depth;
+            EXPECT_EQ(work.maxOrder, 0) << "D=" << depth;
+            const RefResult want = referenceSegment(flatRef, sF, sB, depth / g);
+            EXPECT_LE(maxChannelError(own, want), kAccurateRelativeError * double(want.a)) << "D=" << depth;
+        }
+}
+
+TEST(FastPath, RandomThinSegmentsOfRandomMapsStayWithinTheBound) {
+    // Segments short enough to stay inside one piece and the depth box most of the time, on the random
+    // maps (steps, clamps, zero stretches), faint to opaque; each within the bound, fast path or not.
+    std::mt19937_64 rng(20261213);
+    std::uniform_real_distribution<double> u(0, 1);
+    int fast = 0, total = 0;
+    double worstRelative = 0;
+    for (int t = 0; t < 40; ++t) {
+        const TransferFunction tf = randomTf(rng);
+        const ReferenceTf ref(tf);
+        AccurateIntegrator accurate(tf);
+        for (int i = 0; i < 40; ++i) {
+            const double sF = u(rng), sB = sF + std::exp(std::uniform_real_distribution<double>(-12, -3)(rng)) *
+                                                    (u(rng) < 0.5 ? -1 : 1);
+            const double length = tf.unitDistance() * std::exp(std::uniform_real_distribution<double>(-9, 0)(rng));
+            AccurateIntegrator::Work work;
+            Rgba own;
+            if (!accurate.segmentColor(sF, sB, length, own, &work)) own = Rgba{};
+            const RefResult want = referenceSegment(ref, sF, sB, length);
+            const double err = maxChannelError(own, want);
+            if (want.a > 0) worstRelative = std::max(worstRelative, err / double(want.a));
+            ASSERT_LE(err, kAccurateRelativeError * double(want.a) + 1e-14)
+                << "tf " << t << " segment " << sF << " -> " << sB << " L=" << length;
+            fast += work.fastPath ? 1 : 0;
+            ++total;
+        }
+    }
+    std::printf("[ measured ] fast path took %d of %d thin segments; max error %.3g of the segment opacity\n", fast,
+                total, worstRelative);
+    EXPECT_GT(fast, total / 2); // the path is exercised, not bypassed
+}
+
+TEST(FastPath, ZeroOpacityAndUnderflowLeaveThePixelUnchangedBitForBit) {
+    // Zero on [0, 0.4] then a ramp: segments in the zero part, and a sliver whose depth underflows to 0.
+    const TransferFunction tf({{0, 1, 1, 1}, {1, 0, 0, 0}}, {{0, 0.0}, {0.4, 0.0}, {1, 0.9}}, 1.0);
+    AccurateIntegrator accurate(tf);
+    Rgba acc{0.1, -0.0, 0.3, 0.25}, before = acc;
+    accurate.addSegment(0.1, 0.3, 0.01, acc);
+    accurate.addSegment(0.3, 0.1, 0.01, acc);
+    // The smallest length there is: half of it (beta) rounds to 0, so the depth is exactly 0.
+    const double sliver = std::numeric_limits<double>::denorm_min();
+    accurate.addSegment(0.41, 0.42, sliver, acc);
+    EXPECT_EQ(std::memcmp(&acc, &before, sizeof acc), 0);
+    Rgba out;
+    EXPECT_FALSE(accurate.segmentColor(0.41, 0.42, sliver, out));
+    // A segment just above it that does contribute goes through the same path (the test is not vacuous).
+    AccurateIntegrator::Work work;
+    EXPECT_TRUE(accurate.segmentColor(0.41, 0.42, 1e-300, out, &work));
+    EXPECT_TRUE(work.fastPath);
 }
 
 } // namespace

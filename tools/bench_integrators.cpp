@@ -4,8 +4,10 @@
 // function, depth about 0.01 to 0.1, the common case the renderer's 50 M fragments/s target is about),
 // and "mixed" segments (random lengths over three decades, crossing breakpoints, some opaque).
 // Usage: bench_integrators [segments] [thin|mixed]   (default 2,000,000 per workload and integrator; both
-// workloads, or only the named one, e.g. under a profiler)
+// workloads, or only the named one, e.g. under a profiler). Also prints the share of each workload that the
+// accurate integrator's single-piece fast path takes (outside the timed loops).
 #include "core/cpu_timer.h"
+#include "scene/accurate_integrator.h"
 #include "scene/integrator.h"
 #include "scene/transfer_function.h"
 
@@ -38,6 +40,20 @@ double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<S
         *checksum = sum;
     }
     return best;
+}
+
+// Share of a workload's segments the accurate integrator takes through its single-piece fast path
+// (docs/integrators.md): how representative the fast-path timing is of the workload.
+double fastPathShare(const tetscan::TransferFunction &tf, const std::vector<Segment> &segs) {
+    const tetscan::AccurateIntegrator accurate(tf);
+    size_t fast = 0;
+    for (const Segment &s : segs) {
+        tetscan::AccurateIntegrator::Work work;
+        tetscan::Rgba out;
+        accurate.segmentColor(s.sFront, s.sBack, s.length, out, &work);
+        fast += work.fastPath ? 1 : 0;
+    }
+    return segs.empty() ? 0.0 : double(fast) / double(segs.size());
 }
 
 } // namespace
@@ -75,6 +91,7 @@ int main(int argc, char **argv) {
                     first ? "" : ",", name.c_str(), thinNs, mixedNs, checkThin + checkMixed);
         first = false;
     }
-    std::printf("\n]}\n");
+    std::printf("\n], \"accurate_fast_path_share\": {\"thin\": %.4f, \"mixed\": %.4f}}\n",
+                only != "mixed" ? fastPathShare(tf, thin) : 0.0, only != "thin" ? fastPathShare(tf, mixed) : 0.0);
     return 0;
 }

@@ -16,6 +16,9 @@
 //  * Closed forms need no quadrature: constant colour (C = c A), constant opacity (J known exactly).
 //  * The hot loop calls no libm in the common case: g and e^-y - 1 come from scene/fast_extinction.h
 //    (table plus series, relative errors 6e-16 and 2e-17, negligible against the 1e-7 budget).
+//  * The common case itself (one piece, depth <= 1/4, r <= 1/32: 93% of bench_integrators' thin
+//    segments) skips the order search: a fixed 3-, 4- or 5-point rule chosen by the relative slope of
+//    tau, each proven within the bound for its whole box (docs/integrators.md, "Single-piece fast path").
 #include "scene/accurate_integrator.h"
 
 #include "core/check.h"
@@ -155,13 +158,14 @@ double meanExtinction(const ExtinctionTable &g, double a1, double a2) {
 double constantOpacityEmissionWeight(double depth) {
     if (depth < 0.125) {
         // sum_{k>=1} (-1)^(k+1) k D^k / (k+1)!; ten terms leave below 0.125^11 * 11 / 12! < 3e-18.
-        double term = 1, sum = 0, factorial = 1;
-        for (int k = 1; k <= 10; ++k) {
-            term *= -depth;
-            factorial *= (k + 1);
-            sum -= k * term / factorial;
-        }
-        return sum;
+        // Horner on the coefficients k / (k+1)! (no division in the loop).
+        static constexpr double kCoeff[10] = {1.0 / 2,       2.0 / 6,       3.0 / 24,       4.0 / 120,
+                                              5.0 / 720,     6.0 / 5040,    7.0 / 40320,    8.0 / 362880,
+                                              9.0 / 3628800, 10.0 / 39916800};
+        const double x = -depth;
+        double p = kCoeff[9];
+        for (int k = 8; k >= 0; --k) p = p * x + kCoeff[k];
+        return -p * x;
     }
     const double absorbed = -expm1Negative(depth);
     return absorbed / depth - (1 - absorbed);
@@ -174,6 +178,8 @@ template <int kTerms> inline double depthSeries(double y) {
                                                    1.0 / 30,  1.0 / 42,  1.0 / 56,  1.0 / 72,
                                                    1.0 / 90,  1.0 / 110, 1.0 / 132, 1.0 / 156};
     double p = kCoeff[kTerms - 1];
+    // Fully unrolled (GCC at -O2 keeps the loop otherwise: a fifth of the fast path's instructions).
+#pragma GCC unroll 12
     for (int j = kTerms - 2; j >= 0; --j) p = p * y + kCoeff[j];
     return p * y;
 }
@@ -221,6 +227,80 @@ const GaussRule *chooseRule(double beta, double g0, double r, double dc, double 
 }
 
 const GaussRule &highestRule() { return quadratureTables().rules.back(); }
+
+// sum_i w_i (e^-T(x_i) - 1) over the nodes of `rule` on [-1, 1] (that is 2 (J - 1)), with the depth from
+// the sub-piece's front T(x) = beta [g0 (x + 1) + x S(rho x) + S(-rho)] and S cut after kTerms terms.
+template <int kTerms> double transmittanceDeficit(const GaussRule &rule, double beta, double g0, double rho) {
+    const double tail = depthSeries<kTerms>(-rho);
+    auto depthAt = [&](double x) { return beta * (g0 * (x + 1) + x * depthSeries<kTerms>(rho * x) + tail); };
+    double sum = 0;
+    for (int i = 0; i < rule.pairs; ++i) {
+        const double x = rule.x[i];
+        sum += rule.w[i] * (expm1Negative(depthAt(x)) + expm1Negative(depthAt(-x)));
+    }
+    if (rule.center) sum += rule.w0 * expm1Negative(beta * (g0 + tail));
+    return sum;
+}
+
+// meanExtinctionExcess for r <= 1/32 (the fast path) with four terms: the tail is below
+// r^10 / (110 (1 - r^2)), relative to the mean extinction Gm >= 2 r / 3 (nu' <= 3) at most
+// 1.5 r^9 / (110 (1 - r^2)) = 3.8e-16, so the depth keeps full precision.
+inline double meanExtinctionExcessShort(double r) {
+    const double r2 = r * r;
+    return r2 * (1.0 / 6 + r2 * (1.0 / 20 + r2 * (1.0 / 42 + r2 / 72)));
+}
+
+// ---- The single-piece fast path (docs/integrators.md, "Single-piece fast path") ----------------------
+// A segment inside one piece with depth D <= kFastMaxDepth and r = |h| / (1 - am) <= kFastMaxRatio is
+// integrated by one fixed Gauss-Legendre rule chosen by its relative slope nu' = 2 r / Gm (Gm the mean
+// extinction, so nu' ~ the change of tau along the segment over its mean; nu' <= 2 + O(r) always). The
+// a-priori bound of the docs (moments of the normalised depth profile against the rule's error on
+// monomials), evaluated at the worst corner of each box (D = 1/4, r = 1/32, nu' at the limit), is
+//   n = 3: nu' <= 1/8 -> 2.9e-8 A;  n = 4: nu' <= 1 -> 1.6e-8 A;  n = 5: nu' <= 3 -> 1.7e-8 A,
+// each below half of kAccurateRelativeError * A (the test FastPath.AprioriBoundHoldsAtTheBoxCorners
+// recomputes them). The bound grows with D, r and nu', so the corner bounds the whole box.
+constexpr double kFastMaxDepth = 0.25;     // also expm1Negative's series limit: no libm call on the path
+constexpr double kFastMaxRatio = 1.0 / 32; // five terms of the node depth series then suffice (below)
+constexpr double kFastSlope3 = 0.125, kFastSlope4 = 1.0, kFastSlope5 = 3.0;
+static_assert(kOrders[1] == 3 && kOrders[2] == 4 && kOrders[3] == 5, "fast-path rules");
+static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the fast path is the series");
+
+// e^-y - 1 for 0 <= y <= kFastMaxDepth = 1/4 by 7 terms of its Taylor series, for the nodes of the fast
+// path only: the tail is at most y^8 / 8! and |e^-y - 1| >= y e^-y, so the relative error is below
+// 4^-7 e^(1/4) / 8! = 1.94e-9; at a node of depth T <= D it moves J by at most 1.94e-9 D, the colour by
+// at most 2.2e-9 A (D / A <= 1.13 for D <= 1/4). Everywhere else the 12-term expm1Negative.
+inline double expm1NegativeNode(double y) {
+    const double x = -y;
+    double p = 1.0 / 5040; // 1/7!
+    p = p * x + 1.0 / 720; // 1/6!
+    p = p * x + 1.0 / 120; // 1/5!
+    p = p * x + 1.0 / 24;  // 1/4!
+    p = p * x + 1.0 / 6;   // 1/3!
+    p = p * x + 1.0 / 2;   // 1/2!
+    p = p * x + 1;         // 1/1!
+    return p * x;
+}
+
+// The fast path's sum_i w_i (e^-T(x_i) - 1) (that is 2 (J - 1)): the depth T(x) of transmittanceDeficit
+// with S cut after five terms, evaluated for each pair of nodes +-x at once from its even and odd parts
+// S(y) = y E(y^2) + y^2 O(y^2), E(z) = 1/2 + z/12 + z^2/30, O(z) = 1/6 + z/20, y = rho x:
+//   T(+-x) = beta [(g0 + S(-rho) + x y E) +- (g0 x + x y^2 O)].
+// The five-term tail moves a node depth by at most 2 beta r^6 / (42 (1 - r)); relative to D = 2 beta Gm
+// with Gm >= 2 r / 3 (nu' <= 3) that is 1.5 r^5 / (42 (1 - r)) = 1.1e-9 at r = 1/32: 1.3e-9 A of colour.
+double fastTransmittanceDeficit(const GaussRule &rule, double beta, double g0, double rho) {
+    auto evenPart = [](double z) { return 1.0 / 2 + z * (1.0 / 12 + z * (1.0 / 30)); };
+    auto oddPart = [](double z) { return 1.0 / 6 + z * (1.0 / 20); };
+    const double rho2 = rho * rho;
+    const double front = g0 - rho * evenPart(rho2) + rho2 * oddPart(rho2); // g0 + S(-rho)
+    double sum = 0;
+    for (int i = 0; i < rule.pairs; ++i) {
+        const double x = rule.x[i], y = rho * x, z = y * y;
+        const double common = front + x * y * evenPart(z), odd = x * (g0 + z * oddPart(z));
+        sum += rule.w[i] * (expm1NegativeNode(beta * (common + odd)) + expm1NegativeNode(beta * (common - odd)));
+    }
+    if (rule.center) sum += rule.w0 * expm1NegativeNode(beta * front);
+    return sum;
+}
 
 } // namespace
 
@@ -299,6 +379,8 @@ TransferFunctionTable::TransferFunctionTable(const TransferFunction &tf) : unitD
 }
 
 int TransferFunctionTable::pieceIndex(double s) const {
+    // A branch-free halving search measured 15% slower than this on bench_integrators' midpoint
+    // workload (the maps have a handful of boundaries), so the plain binary search stays.
     return int(std::upper_bound(boundaries_.begin(), boundaries_.end(), s) - boundaries_.begin());
 }
 
@@ -310,8 +392,21 @@ struct AccurateIntegrator::PieceState {
     Work *work = nullptr;
 };
 
+// The fast path's rules (n = 3, 4, 5), held by reference so that the hot path skips the guard of the
+// function-local static.
+struct AccurateIntegrator::FastRules {
+    const GaussRule *rules[3];
+};
+
+const AccurateIntegrator::FastRules &AccurateIntegrator::fastRulesInstance() {
+    static const FastRules fast = {
+        {&quadratureTables().rules[1], &quadratureTables().rules[2], &quadratureTables().rules[3]}};
+    return fast;
+}
+
 AccurateIntegrator::AccurateIntegrator(const TransferFunction &tf)
-    : table_(tf), extinction_(ExtinctionTable::instance()) {
+    : table_(tf), extinction_(ExtinctionTable::instance()), fastRules_(fastRulesInstance()),
+      invUnitDistance_(1 / tf.unitDistance()) {
     quadratureTables(); // build the static tables now, not inside the first render
 }
 
@@ -396,21 +491,9 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
         if (depth > 0) {
             // T(x) = beta [g0 (x + 1) + x S(rho_ x) + S(-rho_)], x in [-1, 1] from front to back.
             const double rhoSigned = h / wm;
-            auto quadrature = [&](auto series) {
-                const double tail = series(-rhoSigned);
-                auto depthAt = [&](double x) { return beta * (g0 * (x + 1) + x * series(rhoSigned * x) + tail); };
-                double sum = 0;
-                for (int i = 0; i < rule->pairs; ++i) {
-                    const double x = rule->x[i];
-                    sum += rule->w[i] * (expm1Negative(depthAt(x)) + expm1Negative(depthAt(-x)));
-                }
-                if (rule->center) sum += rule->w0 * expm1Negative(beta * (g0 + tail));
-                return sum;
-            };
-            // Lambdas rather than function pointers, so that the series inlines into the node loop.
             const double sum = r <= kShortDepthRatio
-                                   ? quadrature([](double y) { return depthSeries<kShortDepthTerms>(y); })
-                                   : quadrature([](double y) { return depthSeries<kDepthTerms>(y); });
+                                   ? transmittanceDeficit<kShortDepthTerms>(*rule, beta, g0, rhoSigned)
+                                   : transmittanceDeficit<kDepthTerms>(*rule, beta, g0, rhoSigned);
             // J - e^-D = (J - 1) - (e^-D - 1), both kept small for thin pieces.
             const double weight = 0.5 * sum + absorbed;
             for (int c = 0; c < 3; ++c)
@@ -432,11 +515,55 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
     }
 }
 
+bool AccurateIntegrator::singlePieceFast(int k, double sFront, double sBack, double length, Rgba &out,
+                                         bool &contributes, Work *work) const {
+    const double aFront = table_.opacity(k, sFront), aBack = table_.opacity(k, sBack);
+    if (aFront == 0 && aBack == 0) {
+        contributes = false; // linear and zero at both ends: zero throughout
+        return true;
+    }
+    const double am = 0.5 * (aFront + aBack), h = 0.5 * (aBack - aFront), wm = 1 - am;
+    const double r = std::fabs(h) / wm;
+    if (!(r <= kFastMaxRatio)) return false;
+    const double g0 = extinction_(am);
+    const double meanG = g0 + meanExtinctionExcessShort(r); // mean of g over the segment
+    const double beta = 0.5 * length * invUnitDistance_;
+    const double depth = 2 * beta * meanG;
+    if (!(depth <= kFastMaxDepth)) return false;
+    const double slope = 2 * r; // nu' Gm
+    const GaussRule *rule = slope <= kFastSlope3 * meanG   ? fastRules_.rules[0]
+                            : slope <= kFastSlope4 * meanG ? fastRules_.rules[1]
+                            : slope <= kFastSlope5 * meanG ? fastRules_.rules[2]
+                                                           : nullptr;
+    if (!rule) return false;
+    contributes = depth > 0;
+    if (!contributes) return true; // a faint sliver whose depth underflows
+    const double absorbed = -expm1Negative(depth);
+    double cFront[3], cBack[3];
+    table_.color(k, sFront, cFront);
+    table_.color(k, sBack, cBack);
+    const bool colorChanges = cFront[0] != cBack[0] || cFront[1] != cBack[1] || cFront[2] != cBack[2];
+    double weight = 0; // J - e^-D; not needed for a constant colour (C = c A)
+    if (colorChanges) {
+        weight = h == 0 ? constantOpacityEmissionWeight(depth)
+                        : 0.5 * fastTransmittanceDeficit(*rule, beta, g0, h / wm) + absorbed;
+    }
+    out = {cFront[0] * absorbed + (cBack[0] - cFront[0]) * weight, cFront[1] * absorbed + (cBack[1] - cFront[1]) * weight,
+           cFront[2] * absorbed + (cBack[2] - cFront[2]) * weight, absorbed};
+    if (work) {
+        ++work->pieces;
+        work->fastPath = true;
+        if (colorChanges && h != 0) {
+            ++work->subPieces;
+            work->maxOrder = std::max(work->maxOrder, rule->order);
+        }
+    }
+    return true;
+}
+
 bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length, Rgba &out, Work *work) const {
     if (!(length > 0)) return false;
     TETSCAN_DCHECK(std::isfinite(sFront) && std::isfinite(sBack) && std::isfinite(length));
-    PieceState state;
-    state.work = work;
     const int kFront = table_.pieceIndex(sFront);
     if (sFront == sBack) {
         // Constant scalar: a homogeneous slab, C = c (1 - e^-D) exactly.
@@ -451,11 +578,17 @@ bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length
         if (work) ++work->pieces;
         return true;
     }
-    const double lengthPerScalar = length / std::fabs(sBack - sFront);
     // Most segments stay in the piece they start in: check that before a second binary search.
     const std::vector<double> &pieceEnds = table_.boundaries();
     const bool sameAsFront = (kFront == 0 || pieceEnds[size_t(kFront) - 1] <= sBack) &&
                              (size_t(kFront) == pieceEnds.size() || sBack < pieceEnds[size_t(kFront)]);
+    if (sameAsFront) {
+        bool contributes = false;
+        if (singlePieceFast(kFront, sFront, sBack, length, out, contributes, work)) return contributes;
+    }
+    PieceState state;
+    state.work = work;
+    const double lengthPerScalar = length / std::fabs(sBack - sFront);
     const int kBack = sameAsFront ? kFront : table_.pieceIndex(sBack);
     const std::vector<double> &bounds = table_.boundaries();
     double s1 = sFront;

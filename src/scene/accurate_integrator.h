@@ -45,7 +45,9 @@ class TransferFunctionTable {
     void color(int k, double s, double rgb[3]) const {
         const TransferFunctionPiece &p = pieces_[size_t(k)];
         const double ds = s - p.sOrigin;
-        for (int c = 0; c < 3; ++c) rgb[c] = p.rgb0[c] + p.rgbSlope[c] * ds;
+        rgb[0] = p.rgb0[0] + p.rgbSlope[0] * ds; // unrolled by hand: GCC -O2 keeps a loop of 3
+        rgb[1] = p.rgb0[1] + p.rgbSlope[1] * ds;
+        rgb[2] = p.rgb0[2] + p.rgbSlope[2] * ds;
     }
     double unitDistance() const { return unitDistance_; }
 
@@ -71,9 +73,10 @@ class AccurateIntegrator final : public SegmentIntegrator {
 
     // What one segment cost: for tests (the bound picks low orders in the common case) and the benchmark.
     struct Work {
-        int pieces = 0;    // pieces of the transfer function crossed with non-zero opacity
-        int subPieces = 0; // sub-pieces integrated by Gauss-Legendre quadrature
-        int maxOrder = 0;  // highest Gauss-Legendre order used, 0 if every piece had a closed form
+        int pieces = 0;        // pieces of the transfer function crossed with non-zero opacity
+        int subPieces = 0;     // sub-pieces integrated by Gauss-Legendre quadrature
+        int maxOrder = 0;      // highest Gauss-Legendre order used, 0 if every piece had a closed form
+        bool fastPath = false; // the single-piece fast path (fixed rule in a proven box) took the segment
     };
     // The segment's own premultiplied colour and opacity (what addSegment composites behind `acc`).
     // Returns false, leaving `out` untouched, when the segment contributes exactly nothing.
@@ -81,10 +84,19 @@ class AccurateIntegrator final : public SegmentIntegrator {
 
   private:
     struct PieceState;
+    // The common case (docs/integrators.md, "Single-piece fast path"): the segment lies in piece k and in
+    // one of the boxes of (depth, opacity ratio, relative slope) where a fixed Gauss rule is proven to be
+    // within the bound. Returns false, touching nothing, when the segment is outside every box.
+    bool singlePieceFast(int k, double sFront, double sBack, double length, Rgba &out, bool &contributes,
+                         Work *work) const;
     void integratePiece(int k, double s1, double s2, double lengthPerScalar, PieceState &state) const;
 
     TransferFunctionTable table_;
     const ExtinctionTable &extinction_; // g(a) = -ln(1 - a) without libm (the process-wide table)
+    struct FastRules;                   // the fixed Gauss rules of the fast path (defined in the .cpp)
+    static const FastRules &fastRulesInstance();
+    const FastRules &fastRules_;
+    double invUnitDistance_;
 };
 
 } // namespace tetscan
