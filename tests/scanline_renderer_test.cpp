@@ -39,8 +39,11 @@ Rendered renderMesh(const TetMesh &mesh, const Camera &camera, Region region = {
     const ScalarBinding scalar = bindScalar(mesh, "");
     const std::vector<RenderTriangle> tris = buildRenderTriangles(mesh, faces, scalar);
     MeasuringIntegrator integrator;
+    // The measuring "opacity" is 1 after the first segment: no early termination, every segment counts.
+    ScanlineOptions options;
+    options.terminationTransmittance = 0;
     ScanlineRenderer renderer(camera, integrator, scalar.association == FieldAssociation::Cell,
-                              0.5 * mesh.bounds().diagonal());
+                              0.5 * mesh.bounds().diagonal(), options);
     Rendered out{Image(camera.width(), camera.height()), {}};
     if (region.empty()) region = {0, 0, camera.width(), camera.height()};
     out.stats = renderer.render(tris, region, out.image);

@@ -32,6 +32,9 @@ struct RenderOptions {
     std::string integrator = kDefaultIntegrator;
     std::string statsPath;
     std::string workModelPath;
+    double termination = ScanlineOptions::kDefaultTerminationTransmittance;
+    int threads = 0;
+    bool noCulling = false;
 };
 
 // The camera and transfer function actually used, so a run can be reproduced (and compared with other
@@ -77,6 +80,7 @@ nlohmann::json phaseJson(const std::vector<RankReport> &ranks, double read, doub
 
 struct FrameFacts {
     size_t triangles = 0, tetrahedra = 0;
+    CullCounts culled;
     nlohmann::json scene;
 };
 
@@ -86,9 +90,13 @@ void writeStats(const std::string &path, const RenderOptions &o, const FrameDesc
     j["ranks"] = result.ranks.size();
     j["scheme"] = schemeName(frame.scheme);
     j["integrator"] = o.integrator;
+    j["termination"] = frame.terminationTransmittance;
     j["width"] = frame.width;
     j["height"] = frame.height;
     j["triangles"] = facts.triangles;
+    j["culled"] = {{"tetrahedra", facts.culled.tetsCulled},
+                   {"faces_dropped", facts.culled.facesDropped},
+                   {"faces_made_boundary", facts.culled.facesMadeBoundary}};
     j["tetrahedra"] = facts.tetrahedra;
     j["coefficients"] = {{"a", frame.coefficients.a}, {"b", frame.coefficients.b}, {"c", frame.coefficients.c}};
     j["phases_s"] = phases;
@@ -106,6 +114,10 @@ void writeStats(const std::string &path, const RenderOptions &o, const FrameDesc
         rank["pixels"] = r.render.pixels;
         rank["fragments"] = r.render.fragments;
         rank["broken_chains"] = r.render.brokenChains;
+        rank["misordered_chains"] = r.render.misordered;
+        rank["threads"] = r.render.threads;
+        rank["terminated_pixels"] = r.render.terminated;
+        rank["segments_skipped"] = r.render.segmentsSkipped;
         rank["estimated_work"] = r.estimatedWork;
         rank["estimated_counts"] = {
             {"triangles", r.estimatedCounts[0]}, {"spans", r.estimatedCounts[1]}, {"pixels", r.estimatedCounts[2]}};
@@ -161,6 +173,8 @@ int runRender(const RenderOptions &o) {
     FrameDescription frame;
     frame.scheme = parseScheme(o.scheme);
     frame.integrator = o.integrator;
+    frame.terminationTransmittance = o.termination;
+    frame.threads = o.threads;
 
     std::vector<RenderTriangle> triangles;
     FrameFacts facts;
@@ -183,10 +197,12 @@ int runRender(const RenderOptions &o) {
         frame.unitDistance = scene.tf->unitDistance();
         frame.cellData = scene.scalar.association == FieldAssociation::Cell;
         frame.sceneRadius = setup.sceneRadius;
-        facts.triangles = setup.triangles.size();
         facts.tetrahedra = scene.mesh.tetCount();
         facts.scene = sceneJson(scene);
-        triangles = std::move(setup.triangles);
+        // Faces of tetrahedra the transfer function makes transparent go before distribution and estimate.
+        triangles = o.noCulling ? std::move(setup.triangles)
+                                : cullByOpacity(setup.triangles, setup.ranges, *scene.tf, &facts.culled);
+        facts.triangles = triangles.size();
     });
     const double tSetup = wallSeconds();
 
@@ -224,6 +240,16 @@ void addRenderCommand(CLI::App &app, CommandAction &run) {
     cmd->add_option("--stats", opts->statsPath, "write statistics JSON (SPEC section 6)");
     cmd->add_option("--work-model", opts->workModelPath,
                     "work model coefficients JSON (default: data/work-model.json, see docs/parallel.md)");
+    cmd->add_option("--termination", opts->termination,
+                    "early ray termination: stop a pixel once its transmittance is below this (0: never); "
+                    "the most it can change a channel")
+        ->check(CLI::Range(0.0, 0.5))
+        ->default_val(ScanlineOptions::kDefaultTerminationTransmittance);
+    cmd->add_flag("--no-culling", opts->noCulling,
+                  "keep the faces of tetrahedra that the transfer function makes fully transparent");
+    cmd->add_option("--threads", opts->threads, "threads per rank (0: the node's cores shared among its ranks)")
+        ->check(CLI::Range(0, 1024))
+        ->default_val(0);
     cmd->callback([opts, &run]() { run = [opts]() { return runRender(*opts); }; });
 }
 

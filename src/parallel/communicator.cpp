@@ -97,6 +97,16 @@ Communicator Communicator::world() {
     return c;
 }
 
+int Communicator::ranksOnThisNode() const {
+    if (!handle_ || size_ == 1) return 1;
+    MPI_Comm node;
+    MPI_Comm_split_type(handle_->comm, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
+    int n = 1;
+    MPI_Comm_size(node, &n);
+    MPI_Comm_free(&node);
+    return n;
+}
+
 Communicator Communicator::split(int color) const {
     Communicator c;
     c.maxMessageBytes_ = maxMessageBytes_;

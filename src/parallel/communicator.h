@@ -45,6 +45,10 @@ class Communicator {
     int size() const { return size_; }
     size_t maxMessageBytes() const { return maxMessageBytes_; }
 
+    // How many ranks of this communicator share this rank's node (MPI_COMM_TYPE_SHARED); 1 without MPI.
+    // Collective.
+    int ranksOnThisNode() const;
+
     // Ranks with the same colour form a new communicator, ordered by their rank here. Collective.
     Communicator split(int color) const;
 

@@ -46,7 +46,13 @@ struct FrameDescription {
     std::string integrator;
     Scheme scheme = Scheme::Horizontal;
     WorkCoefficients coefficients;
+    double terminationTransmittance = ScanlineOptions::kDefaultTerminationTransmittance;
+    // Threads per rank; 0: the node's hardware threads shared out among the ranks on the node.
+    int threads = 0;
 };
+// The default threads of a rank: the node's hardware threads divided among its `ranksOnNode` ranks, at least 1.
+int threadsPerRank(int ranksOnNode);
+
 std::vector<char> packFrame(const FrameDescription &frame);
 // Throws Error if the bytes are not a packed frame.
 FrameDescription unpackFrame(const std::vector<char> &bytes);

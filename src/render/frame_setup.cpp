@@ -15,6 +15,7 @@ FrameSetup setUpFrame(const Scene &scene) {
                              " overlapping neighbours); run `tetscan validate` for details");
     FrameSetup frame;
     frame.triangles = buildRenderTriangles(scene.mesh, faces, scene.scalar);
+    frame.ranges = tetScalarRanges(scene.mesh, scene.scalar);
     frame.boundaryFaces = faces.boundaryCount();
     const double diagonal = scene.mesh.bounds().diagonal();
     frame.sceneRadius = diagonal > 0 ? 0.5 * diagonal : 1.0;

@@ -3,6 +3,7 @@
 // driver and the benchmarks, so that every caller renders exactly the same triangles.
 #pragma once
 
+#include "render/opacity_culling.h"
 #include "render/render_triangle.h"
 #include "scene/scene.h"
 
@@ -11,7 +12,8 @@
 namespace tetscan {
 
 struct FrameSetup {
-    std::vector<RenderTriangle> triangles;
+    std::vector<RenderTriangle> triangles; // every face of the mesh
+    TetScalarRanges ranges;                // for cullByOpacity with any transfer function
     size_t boundaryFaces = 0;
     double sceneRadius = 1; // half the mesh's bounding-box diagonal
 };

@@ -10,19 +10,25 @@
 #include <numeric>
 #include <cstdio>
 #include <cstdlib>
+#include <atomic>
+#include <thread>
 
 namespace tetscan {
 
 namespace {
 
 // A span of one screen triangle on the current scanline, with its linear forms evaluated at the row's v
-// (what remains is linear in u): value = row + perU * u.
+// (what remains is linear in u).
 struct Span {
     // Edge functions of the projected triangle on this row: w_k(px) = edgeRow[k] + edgePerX[k] * (px - edgeX[k]).
+    // Each is evaluated from its own edge's origin, so for a covered pixel every w_k >= 0 up to rounding and
+    // the crossing's depth and scalar are convex combinations of the vertex values, even for a face seen
+    // nearly edge-on (expanding them into one linear form per span loses that: its denominator cancels).
     double edgeRow[3], edgePerX[3], edgeX[3];
     double tWeight[3], sWeight[3], norm[3];
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
     double cellFrom, cellTo;
+    uint64_t chainStep;       // tetHash(toTet) - tetHash(fromTet), for the chain check
     int32_t fromTet, toTet;
     uint32_t faceId;
     bool boundary;   // one side is outside the mesh
@@ -49,6 +55,10 @@ inline uint64_t tetHash(int32_t tet) {
     h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
     return h ^ (h >> 31);
 }
+
+// More crossings than this starting at one pixel are sorted and merged rather than inserted one by one:
+// insertion costs O(n) each, a sort and merge O(q log q + n); below a few dozen insertion is faster.
+constexpr size_t kMergeAbove = 32;
 
 // Crossings closer than this in t (relative) are treated as simultaneous: far above the rounding error of
 // an interpolated depth (a few ulps) and far below any segment that can change a pixel (docs/design.md).
@@ -93,8 +103,11 @@ void repairTies(std::vector<Crossing> &z, const std::vector<Span> &spans) {
 } // namespace
 
 ScanlineRenderer::ScanlineRenderer(const Camera &camera, const SegmentIntegrator &integrator, bool cellData,
-                                   double sceneRadius)
-    : camera_(camera), integrator_(integrator), cellData_(cellData), setup_(camera, sceneRadius) {}
+                                   double sceneRadius, ScanlineOptions options)
+    : camera_(camera), integrator_(integrator), cellData_(cellData), setup_(camera, sceneRadius), options_(options) {
+    TETSCAN_CHECK(options_.threads >= 1);
+    TETSCAN_CHECK(options_.terminationTransmittance >= 0 && options_.terminationTransmittance < 1);
+}
 
 RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
                                      bool showProgress) const {
@@ -108,82 +121,170 @@ RenderStats ScanlineRenderer::renderTile(const std::vector<RenderTriangle> &tria
     return renderInto(triangles, region, tile, region.x0, region.y0, showProgress);
 }
 
+// The projected triangles of a region, each in the y-bucket of its first row (counting sort, stable).
+struct ScanlineRenderer::Buckets {
+    Region region;
+    std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>> screen;
+    std::vector<uint32_t> bucketStart; // triangles first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
+    std::vector<uint32_t> byRow;
+    Progress *progress = nullptr;
+};
+
+// A strip of rows [y0, y1) rendered by one task, with the active list of its first row.
+struct ScanlineRenderer::Strip {
+    int y0 = 0, y1 = 0;
+    std::vector<uint32_t> active;
+    RenderStats stats;
+};
+
 RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
                                          int originX, int originY, bool showProgress) const {
     RenderStats stats;
+    stats.threads = options_.threads;
     const double wall0 = wallSeconds(), cpu0 = threadCpuSeconds();
     region.x0 = std::max(region.x0, 0);
     region.y0 = std::max(region.y0, 0);
     region.x1 = std::min(region.x1, camera_.width());
     region.y1 = std::min(region.y1, camera_.height());
     if (region.empty()) return stats;
-    const int width = camera_.width(), height = camera_.height();
-    const int rows = region.y1 - region.y0, cols = region.x1 - region.x0;
+    const int rows = region.y1 - region.y0;
 
-    // Projection and y-buckets: each screen triangle goes to the bucket of its first scanline in the region.
-    std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>> screen;
-    screen.reserve(triangles.size());
-    std::vector<uint32_t> bucketStart(size_t(rows) + 1, 0);
+    // Projection, view culling and y-buckets: a screen triangle enters the bucket of its first row in the
+    // region if its rows and columns can hold a pixel centre of the region. Column test: a covered centre
+    // i + 0.5 lies within the projected x extent; one pixel of margin covers the perturbed rule at the ends.
+    Buckets b;
+    b.region = region;
+    b.screen.reserve(triangles.size());
+    b.bucketStart.assign(size_t(rows) + 1, 0);
     {
+        const double left = region.x0 - 0.5, right = region.x1 + 0.5;
         ScreenTriangle st[2];
         for (const RenderTriangle &tri : triangles) {
             const int n = setup_.setup(tri, st);
             for (int k = 0; k < n; ++k) {
                 if (st[k].rowEnd <= region.y0 || st[k].rowBegin >= region.y1) continue;
-                screen.push_back(st[k]);
+                const double xMin = std::min({st[k].x[0], st[k].x[1], st[k].x[2]});
+                const double xMax = std::max({st[k].x[0], st[k].x[1], st[k].x[2]});
+                if (!(xMax >= left && xMin <= right)) continue; // also drops NaN extents
+                b.screen.push_back(st[k]);
             }
         }
-        for (const ScreenTriangle &st2 : screen) ++bucketStart[size_t(std::max(st2.rowBegin, region.y0) - region.y0)];
+        for (const ScreenTriangle &st2 : b.screen) ++b.bucketStart[size_t(std::max(st2.rowBegin, region.y0) - region.y0)];
     }
-    stats.triangles = screen.size();
-    stats.setupCpuSeconds = threadCpuSeconds() - cpu0;
-    // Counting sort of the triangles by first row (stable: keeps input order within a bucket).
-    std::vector<uint32_t> byRow(screen.size());
+    stats.triangles = b.screen.size();
     {
         uint32_t sum = 0;
-        for (auto &b : bucketStart) {
-            uint32_t c = b;
-            b = sum;
-            sum += c;
+        for (auto &c : b.bucketStart) {
+            const uint32_t count = c;
+            c = sum;
+            sum += count;
         }
-        std::vector<uint32_t> fill(bucketStart.begin(), bucketStart.end() - 1);
-        for (uint32_t i = 0; i < screen.size(); ++i)
-            byRow[fill[size_t(std::max(screen[i].rowBegin, region.y0) - region.y0)]++] = i;
+        b.byRow.resize(b.screen.size());
+        std::vector<uint32_t> fill(b.bucketStart.begin(), b.bucketStart.end() - 1);
+        for (uint32_t i = 0; i < b.screen.size(); ++i)
+            b.byRow[fill[size_t(std::max(b.screen[i].rowBegin, region.y0) - region.y0)]++] = i;
+    }
+    stats.setupCpuSeconds = threadCpuSeconds() - cpu0;
+
+    // Strips of rows, several per thread so that uneven rows even out. Each strip starts from the active
+    // list of its first row, taken from one sweep of the inter-scanline update (cheap: no spans).
+    const int threads = options_.threads;
+    const int stripCount = threads == 1 ? 1 : std::min(rows, threads * 16);
+    std::vector<Strip> strips(static_cast<size_t>(stripCount));
+    {
+        std::vector<uint32_t> active;
+        int row = region.y0;
+        for (int k = 0; k < stripCount; ++k) {
+            Strip &s = strips[size_t(k)];
+            s.y0 = region.y0 + int(int64_t(rows) * k / stripCount);
+            s.y1 = region.y0 + int(int64_t(rows) * (k + 1) / stripCount);
+            for (; row < s.y0; ++row) {
+                const size_t r = size_t(row - region.y0);
+                for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);
+                size_t keep = 0;
+                for (uint32_t id : active)
+                    if (b.screen[id].rowEnd > row + 1) active[keep++] = id;
+                active.resize(keep);
+            }
+            s.active = active;
+        }
     }
 
     Progress progress("render", uint64_t(rows), showProgress);
-    std::vector<uint32_t> active;
-    std::vector<Span> spans;
-    std::vector<uint32_t> spanOrder;            // spans bucket-sorted by left end
-    std::vector<uint32_t> xBucket(size_t(cols) + 1);
-    std::vector<Crossing> zlist;
-    const double orthographic = camera_.orthographic();
+    b.progress = &progress;
+    double workerCpu = 0; // CPU time of the threads other than this one
+    if (threads == 1) {
+        renderStrip(b, strips[0], image, originX, originY);
+    } else {
+        // Strips are taken in turn from a shared counter; which thread renders which strip cannot change a
+        // pixel (each is computed from fixed origins), so the image is the same bits for any thread count.
+        std::atomic<size_t> next{0};
+        std::vector<double> cpu(size_t(threads), 0.0);
+        auto worker = [&](int w) {
+            const double c0 = threadCpuSeconds();
+            for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], image, originX, originY);
+            cpu[size_t(w)] = threadCpuSeconds() - c0;
+        };
+        std::vector<std::thread> pool;
+        for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
+        worker(0);
+        for (std::thread &t : pool) t.join();
+        for (int w = 1; w < threads; ++w) workerCpu += cpu[size_t(w)];
+    }
+    progress.finish();
+    for (const Strip &s : strips) {
+        stats.spans += s.stats.spans;
+        stats.pixels += s.stats.pixels;
+        stats.fragments += s.stats.fragments;
+        stats.brokenChains += s.stats.brokenChains;
+        stats.misordered += s.stats.misordered;
+        stats.terminated += s.stats.terminated;
+        stats.segmentsSkipped += s.stats.segmentsSkipped;
+    }
+    stats.renderSeconds = wallSeconds() - wall0;
+    stats.renderCpuSeconds = threadCpuSeconds() - cpu0 + workerCpu;
+    return stats;
+}
 
-    for (int j = region.y0; j < region.y1; ++j) {
+void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image, int originX, int originY) const {
+    const Region &region = b.region;
+    const int width = camera_.width(), height = camera_.height();
+    const int cols = region.x1 - region.x0;
+    const double orthographic = camera_.orthographic();
+    const double terminateBelow = options_.terminationTransmittance;
+    RenderStats &stats = strip.stats;
+    std::vector<uint32_t> &active = strip.active;
+    std::vector<Span> spans;
+    std::vector<uint32_t> spanOrder; // spans bucket-sorted by left end
+    std::vector<uint32_t> xBucket(size_t(cols) + 1);
+    std::vector<uint32_t> fill;
+    std::vector<Crossing> zlist;
+
+    for (int j = strip.y0; j < strip.y1; ++j) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
-        for (uint32_t k = bucketStart[r]; k < bucketStart[r + 1]; ++k) active.push_back(byRow[k]);
+        for (uint32_t k = b.bucketStart[r]; k < b.bucketStart[r + 1]; ++k) active.push_back(b.byRow[k]);
         size_t keep = 0;
         for (uint32_t id : active)
-            if (screen[id].rowEnd > j) active[keep++] = id;
+            if (b.screen[id].rowEnd > j) active[keep++] = id;
         active.resize(keep);
-        progress.advance();
+        b.progress->advance();
         if (active.empty()) continue;
 
         // x-spans of the active triangles on this scanline.
         const double v = 1.0 - (2.0 * j + 1.0) / height;
+        const double py = j + 0.5;
         spans.clear();
         for (uint32_t id : active) {
-            const ScreenTriangle &st = screen[id];
+            const ScreenTriangle &st = b.screen[id];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
             Span sp;
-            const double py = j + 0.5;
             for (int k = 0; k < 3; ++k) {
-                // Edge from vertex a to vertex b, opposite vertex k: orient2d(a, b, p) as a function of p.
-                const int a = (k + 1) % 3, b = (k + 2) % 3;
-                sp.edgeRow[k] = (st.x[b] - st.x[a]) * (py - st.y[a]);
-                sp.edgePerX[k] = -(st.y[b] - st.y[a]);
+                // Edge from vertex a to vertex c, opposite vertex k: orient2d(a, c, p) as a function of px.
+                const int a = (k + 1) % 3, c = (k + 2) % 3;
+                sp.edgeRow[k] = (st.x[c] - st.x[a]) * (py - st.y[a]);
+                sp.edgePerX[k] = -(st.y[c] - st.y[a]);
                 sp.edgeX[k] = st.x[a];
                 sp.tWeight[k] = st.tWeight[k];
                 sp.sWeight[k] = st.sWeight[k];
@@ -193,6 +294,7 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             sp.fromPerU = st.fromSlope.cu;
             sp.cellFrom = st.cellFrom;
             sp.cellTo = st.cellTo;
+            sp.chainStep = tetHash(st.toTet) - tetHash(st.fromTet);
             sp.fromTet = st.fromTet;
             sp.toTet = st.toTet;
             sp.faceId = st.faceId;
@@ -210,17 +312,15 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         for (const Span &sp : spans) ++xBucket[size_t(sp.first - region.x0)];
         {
             uint32_t sum = 0;
-            for (auto &b : xBucket) {
-                uint32_t c = b;
-                b = sum;
-                sum += c;
+            for (auto &c : xBucket) {
+                const uint32_t count = c;
+                c = sum;
+                sum += count;
             }
         }
         spanOrder.resize(spans.size());
-        {
-            std::vector<uint32_t> fill(xBucket.begin(), xBucket.end() - 1);
-            for (uint32_t k = 0; k < spans.size(); ++k) spanOrder[fill[size_t(spans[k].first - region.x0)]++] = k;
-        }
+        fill.assign(xBucket.begin(), xBucket.end() - 1);
+        for (uint32_t k = 0; k < spans.size(); ++k) spanOrder[fill[size_t(spans[k].first - region.x0)]++] = k;
 
         zlist.clear();
         size_t nextSpan = 0;
@@ -252,23 +352,32 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
                 c.t = t > 0 ? t : 0.0; // crossings at the eye (or rounding below it) start the ray
                 c.s = (w[0] * sp.sWeight[0] + w[1] * sp.sWeight[1] + w[2] * sp.sWeight[2]) * inv;
             }
-            for (size_t a = 1; a < zlist.size(); ++a) {
+            // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
+            // order barely changes. Those starting here are sorted apart and merged when there are many (a
+            // pixel where 100,000 spans start would be quadratic otherwise). (t, face id) is a strict total
+            // order, so the result is the same whichever way it is reached.
+            const size_t kept = n, added = zlist.size() - n;
+            const size_t insertUpTo = added > kMergeAbove ? kept : zlist.size();
+            for (size_t a = 1; a < insertUpTo; ++a) {
                 Crossing c = zlist[a];
-                size_t b = a;
-                while (b > 0 && crossingBefore(c, zlist[b - 1])) {
-                    zlist[b] = zlist[b - 1];
-                    --b;
+                size_t k = a;
+                while (k > 0 && crossingBefore(c, zlist[k - 1])) {
+                    zlist[k] = zlist[k - 1];
+                    --k;
                 }
-                zlist[b] = c;
+                zlist[k] = c;
+            }
+            if (added > kMergeAbove) {
+                std::sort(zlist.begin() + long(kept), zlist.end(), crossingBefore);
+                std::inplace_merge(zlist.begin(), zlist.begin() + long(kept), zlist.end(), crossingBefore);
             }
             if (zlist.empty()) continue;
             ++stats.pixels;
 
             // Walk the crossings front to back, after tie repairs (done in place: the next pixel's insertion
             // sort restores the (t, face id) order, so what it starts from cannot change its result).
-            std::vector<Crossing> &scratch = zlist;
-            const size_t m = scratch.size();
-            repairTies(scratch, spans);
+            const size_t m = zlist.size();
+            repairTies(zlist, spans);
             double dirLength = 1.0;
             if (!orthographic) {
                 const double du = u * camera_.halfWidth(), dv = v * camera_.halfHeight();
@@ -280,31 +389,49 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             size_t boundaryCrossings = 0;
             uint64_t chainSum = 0;
             for (size_t k = 0; k < m; ++k) {
-                const Span &sp = spans[scratch[k].span];
+                const Span &sp = spans[zlist[k].span];
                 boundaryCrossings += sp.boundary ? 1 : 0;
-                chainSum += tetHash(sp.toTet) - tetHash(sp.fromTet);
+                chainSum += sp.chainStep;
             }
             bool inside = (boundaryCrossings & 1) != 0;
-            const Span &first = spans[scratch[0].span];
+            const int32_t start = inside ? spans[zlist[0].span].fromTet : kOutside;
             // A consistent crossing set telescopes: sum of h(to) - h(from) = h(last) - h(start) = -h(start).
-            if (chainSum + tetHash(inside ? first.fromTet : kOutside) != 0) ++stats.brokenChains;
+            if (chainSum + tetHash(start) != 0) {
+                ++stats.brokenChains;
+            } else {
+                // The set is consistent; walked in order, each crossing must leave the tet the next enters.
+                bool ordered = spans[zlist[0].span].fromTet == start;
+                for (size_t k = 0; ordered && k + 1 < m; ++k)
+                    ordered = spans[zlist[k].span].toTet == spans[zlist[k + 1].span].fromTet;
+                if (!ordered) ++stats.misordered; // a crossing at the wrong depth (docs/stress.md)
+            }
+            const Span &first = spans[zlist[0].span];
             Rgba acc;
             if (inside) {
                 // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
-                const double t0 = scratch[0].t;
-                const double s0 = cellData_ ? first.cellFrom : scratch[0].s - t0 * (first.fromRow + first.fromPerU * u);
-                const double s1 = cellData_ ? first.cellFrom : scratch[0].s;
+                const double t0 = zlist[0].t;
+                const double s0 = cellData_ ? first.cellFrom : zlist[0].s - t0 * (first.fromRow + first.fromPerU * u);
+                const double s1 = cellData_ ? first.cellFrom : zlist[0].s;
                 integrator_.addSegment(s0, s1, t0 * dirLength, acc);
             }
             for (size_t k = 0; k + 1 < m; ++k) {
-                const Span &sp = spans[scratch[k].span];
+                const Span &sp = spans[zlist[k].span];
                 if (sp.boundary) inside = !inside;
                 if (!inside) continue; // a gap in a non-convex mesh contributes nothing
-                const double len = std::max(scratch[k + 1].t - scratch[k].t, 0.0) * dirLength;
+                if (1.0 - acc.a < terminateBelow) {
+                    // Early ray termination: what is left can add at most 1 - A per channel.
+                    ++stats.terminated;
+                    for (size_t rest = k; rest + 1 < m; ++rest) {
+                        if (rest > k && spans[zlist[rest].span].boundary) inside = !inside;
+                        stats.segmentsSkipped += inside ? 1 : 0;
+                    }
+                    break;
+                }
+                const double len = std::max(zlist[k + 1].t - zlist[k].t, 0.0) * dirLength;
                 if (cellData_)
                     integrator_.addSegment(sp.cellTo, sp.cellTo, len, acc);
                 else
-                    integrator_.addSegment(scratch[k].s, scratch[k + 1].s, len, acc);
+                    integrator_.addSegment(zlist[k].s, zlist[k + 1].s, len, acc);
             }
             float *out = row + size_t(i - originX) * 4;
             out[0] = float(acc.r);
@@ -313,10 +440,6 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             out[3] = float(acc.a);
         }
     }
-    progress.finish();
-    stats.renderSeconds = wallSeconds() - wall0;
-    stats.renderCpuSeconds = threadCpuSeconds() - cpu0;
-    return stats;
 }
 
 } // namespace tetscan

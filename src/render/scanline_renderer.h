@@ -30,14 +30,30 @@ struct Region {
     long long pixelCount() const { return empty() ? 0 : (long long)(x1 - x0) * (y1 - y0); }
 };
 
+// How much work a frame may skip, and how many threads render it (docs/renderer.md, "Skipping work").
+struct ScanlineOptions {
+    // Early ray termination: a pixel stops integrating once its transmittance 1 - A is below this. What
+    // is skipped can add at most the transmittance to any channel (colours and opacities of the rest are in
+    // [0, 1] and are weighted by it), so this is the worst-case error per channel. 1e-5 keeps that ten
+    // times below the 1e-4 the accurate integrator promises; 0 integrates every segment.
+    double terminationTransmittance = kDefaultTerminationTransmittance;
+    // Threads rendering the region (strips of rows, each pixel computed alone: the bits do not depend on it).
+    int threads = 1;
+    static constexpr double kDefaultTerminationTransmittance = 1e-5;
+};
+
 struct RenderStats {
     uint64_t triangles = 0;    // screen triangles that entered a y-bucket of the region
     uint64_t spans = 0;        // non-empty x-spans
     uint64_t pixels = 0;       // pixels with at least one crossing
     uint64_t fragments = 0;    // pixel crossings (sum of span lengths)
     uint64_t brokenChains = 0; // crossings that did not continue the tet chain (lost or doubled): must be 0
+    uint64_t misordered = 0;   // pixels whose crossings are all there but out of tet-chain order: must be 0
+    uint64_t terminated = 0;   // pixels that stopped early (ScanlineOptions::terminationTransmittance)
+    uint64_t segmentsSkipped = 0; // inside segments not integrated because of early termination
+    int threads = 1;
     double renderSeconds = 0;  // wall time
-    double renderCpuSeconds = 0; // thread CPU time
+    double renderCpuSeconds = 0; // CPU time, summed over the threads
     double setupCpuSeconds = 0;  // of which projection and y-bucketing (thread CPU time)
 };
 
@@ -46,7 +62,8 @@ class ScanlineRenderer {
     // `cellData`: the scalar is per tetrahedron (constant inside), else per vertex (linear inside).
     // `sceneRadius` (half the mesh's bounding-box diagonal) places the near plane; every rank must pass the
     // same value, since it decides which crossings exist.
-    ScanlineRenderer(const Camera &camera, const SegmentIntegrator &integrator, bool cellData, double sceneRadius);
+    ScanlineRenderer(const Camera &camera, const SegmentIntegrator &integrator, bool cellData, double sceneRadius,
+                     ScanlineOptions options = {});
 
     // Renders the pixels of `region` into `image` (which has the camera's full size); pixels outside the
     // region are untouched. `triangles` may hold any subset of the faces that includes every face covering
@@ -63,10 +80,15 @@ class ScanlineRenderer {
     // Renders `region`; frame pixel (i, j) goes to image pixel (i - originX, j - originY).
     RenderStats renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image, int originX,
                            int originY, bool showProgress) const;
+    struct Buckets;
+    struct Strip;
+    // Renders the rows of one strip, starting from the active list of its first row.
+    void renderStrip(const Buckets &buckets, Strip &strip, Image &image, int originX, int originY) const;
     const Camera &camera_;
     const SegmentIntegrator &integrator_;
     bool cellData_;
     TriangleSetup setup_;
+    ScanlineOptions options_;
 };
 
 } // namespace tetscan

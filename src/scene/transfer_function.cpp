@@ -53,10 +53,11 @@ TransferFunction::TransferFunction(std::vector<ColorPoint> colors, std::vector<O
 }
 
 void TransferFunction::color(double s, double rgb[3]) const {
-    long k = segmentIndex(colors_, s);
-    if (k < 0) k = 0, s = colors_.front().s;
-    if (size_t(k) + 1 >= colors_.size()) {
-        const ColorPoint &c = colors_.back();
+    const long k = segmentIndex(colors_, s);
+    // Constant beyond the end points (SPEC section 3): below the first point its colour, even when a step
+    // at that point follows (interpolating into the step would give the colour after it).
+    if (k < 0 || size_t(k) + 1 >= colors_.size()) {
+        const ColorPoint &c = k < 0 ? colors_.front() : colors_.back();
         rgb[0] = c.r, rgb[1] = c.g, rgb[2] = c.b;
         return;
     }
