@@ -96,6 +96,89 @@ RC_GTEST_PROP(RecursivePartition, CoversScreenOnceForAnyRankCount, ()) {
     expectExactCover(regions, width, height);
 }
 
+// Image sizes from 1 up to 4096: small ones (so P > height is common), primes, odd ones, powers of two and
+// their neighbours, and anything in between.
+rc::Gen<int> imageSize() {
+    return rc::gen::oneOf(rc::gen::inRange(1, 9), rc::gen::element(2, 3, 5, 7, 61, 127, 509, 1021, 2039, 4093),
+                          rc::gen::element(255, 256, 257, 1023, 1024, 1025, 4095, 4096), rc::gen::inRange(1, 4097));
+}
+
+// A work field of screen boxes with zeros and spikes: empty stretches (no box at all), scattered boxes of any
+// size, and a spike of up to 500 copies of one box (one pixel or one scanline with almost all the work).
+std::vector<PixelBox> spikyBoxes(int width, int height) {
+    std::vector<PixelBox> boxes;
+    const int scattered = *rc::gen::inRange(0, 30);
+    for (int b = 0; b < scattered; ++b) {
+        const int x0 = *rc::gen::inRange(0, width), y0 = *rc::gen::inRange(0, height);
+        boxes.push_back({x0, y0, *rc::gen::inRange(x0, width), *rc::gen::inRange(y0, height)});
+    }
+    if (*rc::gen::arbitrary<bool>()) {
+        const int x = *rc::gen::inRange(0, width), y = *rc::gen::inRange(0, height);
+        const PixelBox spike = *rc::gen::element(PixelBox{x, y, x, y}, PixelBox{0, y, width - 1, y}, PixelBox{x, 0, x, height - 1});
+        boxes.insert(boxes.end(), size_t(*rc::gen::inRange(1, 501)), spike);
+    }
+    return boxes;
+}
+
+// Every pixel in exactly one region, checked without a per-pixel array (4096 x 4096 images): every region,
+// empty or not, is a well-formed rectangle inside the image, the areas sum to the image's, and no two
+// non-empty regions overlap.
+void expectExactCoverByArea(const std::vector<Region> &regions, int w, int h) {
+    long long area = 0;
+    for (const Region &r : regions) {
+        RC_ASSERT(0 <= r.x0 && r.x0 <= r.x1 && r.x1 <= w);
+        RC_ASSERT(0 <= r.y0 && r.y0 <= r.y1 && r.y1 <= h);
+        area += r.pixelCount();
+    }
+    RC_ASSERT(area == (long long)w * h);
+    for (size_t a = 0; a < regions.size(); ++a)
+        for (size_t b = a + 1; b < regions.size(); ++b) {
+            const Region &p = regions[a], &q = regions[b];
+            RC_ASSERT(p.empty() || q.empty() || p.x1 <= q.x0 || q.x1 <= p.x0 || p.y1 <= q.y0 || q.y1 <= p.y0);
+        }
+}
+
+RC_GTEST_PROP(HorizontalPartition, LargeOddAndPrimeSizesWithZerosAndSpikes, ()) {
+    const int width = *imageSize(), height = *imageSize(), parts = *rc::gen::inRange(1, 65);
+    const WorkCoefficients k{double(*rc::gen::inRange(0, 3)), double(*rc::gen::inRange(0, 3)), double(*rc::gen::inRange(0, 3))};
+    const BandWork rows(histogramOf(spikyBoxes(width, height), 0, 0, width, height, Axis::Rows), k);
+    const std::vector<Region> regions = horizontalPartition(rows, width, height, parts);
+    RC_ASSERT(int(regions.size()) == parts);
+    expectExactCoverByArea(regions, width, height);
+    // Bands of whole scanlines, top to bottom, consecutive; empty ones are defined as y0 == y1 == height
+    // (at the bottom) and only when there are more parts than scanlines.
+    int y = 0;
+    for (const Region &r : regions) {
+        RC_ASSERT(r.x0 == 0 && r.x1 == width && r.y0 == y);
+        y = r.y1;
+        if (r.empty()) {
+            RC_ASSERT(r.y0 == height);
+            RC_ASSERT(parts > height);
+        }
+    }
+    RC_ASSERT(y == height);
+    RC_CLASSIFY(parts > height, "P > height");
+}
+
+RC_GTEST_PROP(RecursivePartition, LargeOddAndPrimeSizesWithZerosAndSpikes, ()) {
+    const int width = *imageSize(), height = *imageSize(), parts = *rc::gen::inRange(1, 65);
+    const WorkCoefficients k{double(*rc::gen::inRange(0, 3)), double(*rc::gen::inRange(0, 3)), double(*rc::gen::inRange(0, 3))};
+    const std::vector<PixelBox> boxes = spikyBoxes(width, height);
+    auto source = [&](const Region &r) {
+        return std::make_pair(histogramOf(boxes, r.x0, r.y0, r.x1, r.y1, Axis::Rows),
+                              histogramOf(boxes, r.x0, r.y0, r.x1, r.y1, Axis::Columns));
+    };
+    const std::vector<Region> regions = recursivePartition(Region{0, 0, width, height}, parts, source, k);
+    RC_ASSERT(int(regions.size()) == parts);
+    expectExactCoverByArea(regions, width, height);
+    // Empty regions (checked above to be zero-area rectangles inside the image, like the others) occur when a
+    // best-balancing cut leaves a part no pixel, or the region is a single pixel.
+    int empty = 0;
+    for (const Region &r : regions) empty += r.empty() ? 1 : 0;
+    RC_CLASSIFY(empty > 0, "some regions empty");
+    RC_CLASSIFY(parts > height, "P > height");
+}
+
 TEST(BandWork, CountsTrianglesSpansAndPixelsOfBoundingBoxes) {
     // Two boxes: rows 1..3 x columns 0..4 and rows 2..2 x columns 3..3.
     const std::vector<PixelBox> boxes = {{0, 1, 4, 3}, {3, 2, 3, 2}};

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <thread>
 #include <type_traits>
 
 namespace tetscan {
@@ -153,6 +154,11 @@ void tradeFaces(const Communicator &c, std::vector<std::vector<char>> sends, con
 
 } // namespace
 
+int threadsPerRank(int ranksOnNode) {
+    const unsigned hardware = std::thread::hardware_concurrency();
+    return std::max(1, int(hardware == 0 ? 1 : hardware) / std::max(1, ranksOnNode));
+}
+
 std::vector<char> packFrame(const FrameDescription &f) {
     ByteWriter w;
     w.pod(f.view);
@@ -166,6 +172,8 @@ std::vector<char> packFrame(const FrameDescription &f) {
     w.text(f.integrator);
     w.pod(f.scheme);
     w.pod(f.coefficients);
+    w.pod(f.terminationTransmittance);
+    w.pod(f.threads);
     return std::move(w.bytes);
 }
 
@@ -183,6 +191,8 @@ FrameDescription unpackFrame(const std::vector<char> &bytes) {
     f.integrator = r.text();
     f.scheme = r.pod<Scheme>();
     f.coefficients = r.pod<WorkCoefficients>();
+    f.terminationTransmittance = r.pod<double>();
+    f.threads = r.pod<int>();
     if (!r.done()) throw Error(kExitInvalidInput, "frame description message has trailing bytes");
     return f;
 }
@@ -311,17 +321,14 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
                 // rank's part stay (a face meeting both does both).
                 std::vector<std::vector<char>> sends(static_cast<size_t>(p));
                 group.collectively("forwarding triangles", [&] {
-                    size_t turn = 0, leaving = 0;
-                    for (size_t i = 0; i < local.size(); ++i) leaving += boxMeets(boxes[i].route, other) ? 1 : 0;
-                    for (int to : plan.sendTo)
-                        sends[size_t(to)].reserve((leaving / plan.sendTo.size() + 1) * sizeof(RenderTriangle));
-                    for (size_t i = 0; i < local.size(); ++i) {
-                        if (boxMeets(boxes[i].route, other) && !plan.sendTo.empty()) {
-                            appendTriangle(sends[size_t(plan.sendTo[turn])], local[i]);
-                            turn = (turn + 1) % plan.sendTo.size();
-                        }
-                    }
-                    keepFaces(local, boxes, [&](size_t i) { return boxMeets(boxes[i].route, mine); });
+                    const ForwardRoute route = routeForward(plan, boxes, mine, other);
+                    std::vector<size_t> count(static_cast<size_t>(p), 0);
+                    for (int to : route.sendTo)
+                        if (to >= 0) ++count[size_t(to)];
+                    for (int to : plan.sendTo) sends[size_t(to)].reserve(count[size_t(to)] * sizeof(RenderTriangle));
+                    for (size_t i = 0; i < local.size(); ++i)
+                        if (route.sendTo[i] >= 0) appendTriangle(sends[size_t(route.sendTo[i])], local[i]);
+                    keepFaces(local, boxes, [&](size_t i) { return route.stays[i] != 0; });
                 });
                 tradeFaces(group, std::move(sends), "receiving forwarded triangles", setup, width, height, local, boxes,
                            me.bytesSent);
@@ -342,9 +349,13 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
 
     // Step 4: render this rank's region, then rank 0 assembles the frame.
     Image tile;
+    const int onNode = comm.ranksOnThisNode();
     comm.collectively("rendering", [&] {
         tile = Image(region.x1 - region.x0, region.y1 - region.y0);
-        const ScanlineRenderer renderer(*camera, *integrator, frame.cellData, frame.sceneRadius);
+        ScanlineOptions options;
+        options.terminationTransmittance = frame.terminationTransmittance;
+        options.threads = frame.threads > 0 ? frame.threads : threadsPerRank(onNode);
+        const ScanlineRenderer renderer(*camera, *integrator, frame.cellData, frame.sceneRadius, options);
         me.render = renderer.renderTile(local, region, tile, showProgress && self == 0);
     });
     std::vector<RenderTriangle>().swap(local);

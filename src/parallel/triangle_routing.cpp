@@ -116,6 +116,22 @@ ForwardPlan forwardPlan(int groupSize, int groupRank) {
     return plan;
 }
 
+ForwardRoute routeForward(const ForwardPlan &plan, const std::vector<FaceBoxes> &boxes, const Region &mine,
+                          const Region &other) {
+    ForwardRoute route;
+    route.stays.assign(boxes.size(), 0);
+    route.sendTo.assign(boxes.size(), -1);
+    size_t turn = 0;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        route.stays[i] = boxMeets(boxes[i].route, mine) ? 1 : 0;
+        if (boxMeets(boxes[i].route, other) && !plan.sendTo.empty()) {
+            route.sendTo[i] = plan.sendTo[turn];
+            turn = (turn + 1) % plan.sendTo.size();
+        }
+    }
+    return route;
+}
+
 void appendTriangle(std::vector<char> &bytes, const RenderTriangle &tri) {
     const size_t at = bytes.size();
     bytes.resize(at + sizeof(RenderTriangle));

@@ -63,6 +63,17 @@ struct ForwardPlan {
 };
 ForwardPlan forwardPlan(int groupSize, int groupRank);
 
+// One level of store-and-forward on one rank, as a pure function (renderParallel applies it, the property
+// tests simulate whole exchanges with it): a face whose routing box meets `mine` stays, a face whose box
+// meets `other` goes to the next rank of plan.sendTo in turn (a face meeting both does both, one meeting
+// neither is dropped). The same faces in the same order give the same decision on any machine.
+struct ForwardRoute {
+    std::vector<char> stays; // per face: 1 if it stays on this rank
+    std::vector<int> sendTo; // per face: the group rank it goes to, or -1
+};
+ForwardRoute routeForward(const ForwardPlan &plan, const std::vector<FaceBoxes> &boxes, const Region &mine,
+                          const Region &other);
+
 // RenderTriangle is trivially copyable: messages carry its bytes.
 void appendTriangle(std::vector<char> &bytes, const RenderTriangle &tri);
 // Appends the triangles of a message; throws Error if its size is not a whole number of triangles.
