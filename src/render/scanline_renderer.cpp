@@ -27,6 +27,10 @@ struct Span {
     double edgeRow[3], edgePerX[3], edgeX[3];
     double tWeight[3], sWeight[3], norm[3];
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
+    // Near-clipped faces (ScreenTriangle::nearClipped): t = (tN + tNu u) / (tD + tDu u),
+    // s = sB + sBu u + t (sT + sTu u), from the face's plane.
+    bool plane;
+    double tN, tNu, tD, tDu, sB, sBu, sT, sTu;
     double cellFrom, cellTo;
     uint64_t chainStep;       // tetHash(toTet) - tetHash(fromTet), for the chain check
     int32_t fromTet, toTet;
@@ -290,6 +294,13 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 sp.sWeight[k] = st.sWeight[k];
                 sp.norm[k] = st.norm[k];
             }
+            sp.plane = st.nearClipped;
+            if (sp.plane) {
+                sp.tN = st.tNum.c + st.tNum.cv * v, sp.tNu = st.tNum.cu;
+                sp.tD = st.tDen.c + st.tDen.cv * v, sp.tDu = st.tDen.cu;
+                sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
+                sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
+            }
             sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             sp.fromPerU = st.fromSlope.cu;
             sp.cellFrom = st.cellFrom;
@@ -345,6 +356,12 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             const double px = i + 0.5;
             for (Crossing &c : zlist) {
                 const Span &sp = spans[c.span];
+                if (sp.plane) {
+                    const double t = (sp.tN + sp.tNu * u) / (sp.tD + sp.tDu * u);
+                    c.t = t > 0 ? t : 0.0;
+                    c.s = sp.sB + sp.sBu * u + c.t * (sp.sT + sp.sTu * u);
+                    continue;
+                }
                 double w[3];
                 for (int k = 0; k < 3; ++k) w[k] = sp.edgeRow[k] + sp.edgePerX[k] * (px - sp.edgeX[k]);
                 const double inv = 1.0 / (w[0] * sp.norm[0] + w[1] * sp.norm[1] + w[2] * sp.norm[2]);

@@ -153,6 +153,27 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
         return vertex >= 0 ? tri.s[vertex] : tri.s[0] + dot(g, q - tri.p[0]);
     };
 
+    // The face's plane n . (x - p0) = 0 and field s0 + g . (x - p0), relative to the eye, for clipped
+    // triangles. Ray o + t d with (perspective) o = eye, d = fw + u ru + v rv or (orthographic)
+    // o = eye + u ru + v rv, d = fw: t = n . (p0 - o) / n . d and s = sEye + g . (o - eye) + t g . d.
+    const bool clipped = m == 4 || polyVertex[0] < 0 || polyVertex[1] < 0 || polyVertex[2] < 0;
+    if (clipped) {
+        const double toFace = dot(n, tri.p[0] - cam.eye());
+        const double sEye = tri.s[0] + dot(g, cam.eye() - tri.p[0]);
+        if (cam.orthographic()) {
+            base.tNum = {toFace, -dot(n, ru), -dot(n, rv)};
+            base.tDen = {dot(n, fw), 0, 0};
+            base.sBase = {sEye, dot(g, ru), dot(g, rv)};
+            base.sPerT = {dot(g, fw), 0, 0};
+        } else {
+            base.tNum = {toFace, 0, 0};
+            base.tDen = {dot(n, fw), dot(n, ru), dot(n, rv)};
+            base.sBase = {sEye, 0, 0};
+            base.sPerT = {dot(g, fw), dot(g, ru), dot(g, rv)};
+        }
+        base.nearClipped = true;
+    }
+
     auto finish = [&](ScreenTriangle &st, int a, int b, int c) {
         const int ids[3] = {a, b, c};
         double yMin = INFINITY, yMax = -INFINITY;

@@ -35,6 +35,11 @@ struct ScreenTriangle {
     // because the ray direction has unit forward component). Orthographic: norm = 1, tWeight = z_k, sWeight = s_k.
     double tWeight[3], sWeight[3], norm[3];
     LinearForm fromSlope;   // ds/dt inside the tet the ray comes from (extrapolation to the eye)
+    // A triangle cut by the near plane has clip points whose projections lie up to ~1e9 image widths away,
+    // where screen-space weights lose their precision; its crossings come from the face's plane instead:
+    //   t = tNum / tDen,   s = sBase + t * sPerT   (each a LinearForm in the pixel's u and v).
+    bool nearClipped = false;
+    LinearForm tNum, tDen, sBase, sPerT;
     int32_t fromTet = kOutside, toTet = kOutside;
     double cellFrom = 0, cellTo = 0;
     uint32_t faceId = 0;
