@@ -9,3 +9,9 @@ if(CGAL_FOUND)
   add_executable(generate_default_scene generate_default_scene.cpp)
   target_link_libraries(generate_default_scene PRIVATE tetscan_mesh tetscan_core CGAL::CGAL)
 endif()
+
+# make_golden_mesh: a generated golden scene's mesh from its manifest spec (docs/golden.md). golden_test runs it
+# from the build folder of the tetscan it tests, so building tetscan builds it too.
+add_executable(make_golden_mesh make_golden_mesh.cpp)
+target_link_libraries(make_golden_mesh PRIVATE tetscan_mesh tetscan_core nlohmann_json::nlohmann_json)
+add_dependencies(tetscan make_golden_mesh)
