@@ -60,6 +60,10 @@ double fastPathShare(const tetscan::TransferFunction &tf, const std::vector<Segm
 
 int main(int argc, char **argv) {
     const size_t count = argc > 1 ? size_t(std::strtoull(argv[1], nullptr, 10)) : 2000000;
+    if (count == 0) {
+        std::fprintf(stderr, "usage: bench_integrators [SEGMENTS > 0] [INTEGRATOR]\n");
+        return 2;
+    }
     const std::string only = argc > 2 ? argv[2] : "";
     if (!only.empty() && only != "thin" && only != "mixed") {
         std::fprintf(stderr, "bench_integrators: unknown workload \"%s\" (known: thin, mixed)\n", only.c_str());

@@ -269,17 +269,7 @@ static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the fast
 // path only: the tail is at most y^8 / 8! and |e^-y - 1| >= y e^-y, so the relative error is below
 // 4^-7 e^(1/4) / 8! = 1.94e-9; at a node of depth T <= D it moves J by at most 1.94e-9 D, the colour by
 // at most 2.2e-9 A (D / A <= 1.13 for D <= 1/4). Everywhere else the 12-term expm1Negative.
-inline double expm1NegativeNode(double y) {
-    const double x = -y;
-    double p = 1.0 / 5040; // 1/7!
-    p = p * x + 1.0 / 720; // 1/6!
-    p = p * x + 1.0 / 120; // 1/5!
-    p = p * x + 1.0 / 24;  // 1/4!
-    p = p * x + 1.0 / 6;   // 1/3!
-    p = p * x + 1.0 / 2;   // 1/2!
-    p = p * x + 1;         // 1/1!
-    return p * x;
-}
+inline double expm1NegativeNode(double y) { return expm1NegativeTaylor<7>(y); }
 
 // The fast path's sum_i w_i (e^-T(x_i) - 1) (that is 2 (J - 1)): the depth T(x) of transmittanceDeficit
 // with S cut after five terms, evaluated for each pair of nodes +-x at once from its even and odd parts

@@ -61,23 +61,21 @@ class ExtinctionTable {
 // y^12 e^y / 13! <= 4^-12 e^(1/4) / 13! = 1.2e-17 (kExpm1RelativeError, rounded up); above it, libm.
 constexpr double kExpm1SeriesLimit = 0.25;
 constexpr double kExpm1RelativeError = 2e-17;
+// sum_{k=1}^{kTerms} x^k / k! with x = -y, by Horner on the coefficients 1/k! (kTerms <= 12).
+template <int kTerms> inline double expm1NegativeTaylor(double y) {
+    static_assert(kTerms >= 1 && kTerms <= 12, "coefficients");
+    static constexpr double kInverseFactorial[12] = {1.0,           1.0 / 2,        1.0 / 6,        1.0 / 24,
+                                                     1.0 / 120,     1.0 / 720,      1.0 / 5040,     1.0 / 40320,
+                                                     1.0 / 362880,  1.0 / 3628800,  1.0 / 39916800, 1.0 / 479001600};
+    const double x = -y;
+    double p = kInverseFactorial[kTerms - 1];
+    for (int k = kTerms - 2; k >= 0; --k) p = p * x + kInverseFactorial[k];
+    return p * x;
+}
+
 inline double expm1Negative(double y) {
     if (!(y <= kExpm1SeriesLimit)) return std::expm1(-y);
-    // sum_{k=1}^{12} x^k / k!, x = -y, by Horner on the coefficients 1/k!.
-    const double x = -y;
-    double p = 1.0 / 479001600;                 // 1/12!
-    p = p * x + 1.0 / 39916800;                 // 1/11!
-    p = p * x + 1.0 / 3628800;                  // 1/10!
-    p = p * x + 1.0 / 362880;                   // 1/9!
-    p = p * x + 1.0 / 40320;                    // 1/8!
-    p = p * x + 1.0 / 5040;                     // 1/7!
-    p = p * x + 1.0 / 720;                      // 1/6!
-    p = p * x + 1.0 / 120;                      // 1/5!
-    p = p * x + 1.0 / 24;                       // 1/4!
-    p = p * x + 1.0 / 6;                        // 1/3!
-    p = p * x + 1.0 / 2;                        // 1/2!
-    p = p * x + 1;                              // 1/1!
-    return p * x;
+    return expm1NegativeTaylor<12>(y);
 }
 
 } // namespace tetscan
