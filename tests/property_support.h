@@ -373,10 +373,8 @@ inline TetMesh duplicatedPerCube(const TetMesh &grid, CubeSplit split) {
 
 inline MeshCase drawMesh() {
     MeshCase c;
-    // DuplicatedVertices is left out until its known defect is fixed (coincident boundary faces of separate
-    // components lose or double crossings; RenderRegression.DuplicatedVertexLattice*, docs/testing.md): drawn,
-    // it fails the rendering properties in about one run in three.
-    c.kind = *rc::gen::element(MeshKind::Jittered, MeshKind::Degenerate, MeshKind::Thin, MeshKind::Aligned);
+    c.kind = *rc::gen::element(MeshKind::Jittered, MeshKind::Degenerate, MeshKind::Thin, MeshKind::DuplicatedVertices,
+                               MeshKind::Aligned);
     c.nx = *rc::gen::inRange(1, 4);
     c.ny = *rc::gen::inRange(1, 4);
     c.nz = *rc::gen::inRange(1, 4);

@@ -297,8 +297,6 @@ TEST(RenderRegression, RayAlongABoundaryEdgeAgreesWithTheOraclesShiftedRays) {
 // PermutingVerticesAndTetrahedra...: two cubes with separate vertex copies (coincident faces between them),
 // the eye inside the third tet. Renumbering changes which of two coincident faces sorts first.
 TEST(RenderRegression, DuplicatedVertexLatticeIsUnchangedByPermutation) {
-    GTEST_SKIP() << "known defect (issue 6): coincident boundary faces of separate components lose or double "
-                    "crossings (broken_chains 2); see docs/testing.md, Known defects";
     const TetMesh mesh = test::duplicatedPerCube(
         jitteredGrid(2, 1, 1, 0.0, 0, {-2, -2, -2}, {0.5, 0.5, 0.75}, CubeSplit::Five, LinearFunction{{-1, -1, -1}, 0}),
         CubeSplit::Five);
@@ -318,8 +316,6 @@ TEST(RenderRegression, DuplicatedVertexLatticeIsUnchangedByPermutation) {
 // TranslatingMeshAndCamera...: two stacked cubes with separate vertex copies, the eye inside the fifth tet,
 // everything moved by (-48, -30, -48).
 TEST(RenderRegression, DuplicatedVertexLatticeIsUnchangedByTranslation) {
-    GTEST_SKIP() << "known defect (issue 6): coincident boundary faces of separate components lose or double "
-                    "crossings (broken_chains 2); see docs/testing.md, Known defects";
     const TetMesh mesh = test::duplicatedPerCube(
         jitteredGrid(1, 1, 2, 0.0, 0, {-2, -2, -2}, {1, 0.5, 0.5}, CubeSplit::Six, LinearFunction{{-1, -1, -1}, 0}),
         CubeSplit::Six);
