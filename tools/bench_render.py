@@ -2,7 +2,8 @@
 """Benchmark one-rank rendering on a dataset from named views, against VTK's
 vtkUnstructuredGridVolumeRayCastMapper in the same run when python3-vtk9 and xvfb-run are installed.
 
-Prints JSON (per view: median frame time of the render phase, fragments, fragments per second, phases,
+Prints JSON (per view and thread count (--threads 1,2): median frame time of the render phase, fragments,
+fragments per second (wall) and per core (CPU time summed over threads), phases,
 VTK's median frame time and the ratio) and draws a bar chart.
 
   tools/bench_render.py ../shared/data/bluntfin/bluntfin_tets.vtk --size 512x512 --frames 3 \
@@ -22,11 +23,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VIEWS = {"front": (0, 0, 1), "oblique": (30, 20, 1.2), "side": (90, 10, 1), "close": (20, 10, 2.5)}
 
 
-def run_tetscan(binary, mesh, view, args, stats_path, image_path):
+def run_tetscan(binary, mesh, view, args, stats_path, image_path, threads):
     az, el, zoom = VIEWS[view]
     cmd = [binary, "render", mesh, "-o", image_path, "--size", args.size, "--azimuth", str(az),
            "--elevation", str(el), "--zoom", str(zoom), "--integrator", args.integrator, "--stats", stats_path,
-           "--quiet"]
+           "--quiet", "--threads", str(threads)]
     if args.tf:
         cmd += ["--tf", args.tf]
     if args.field:
@@ -58,6 +59,7 @@ def main():
     ap.add_argument("--tf")
     ap.add_argument("--field")
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "src", "cli", "tetscan"))
+    ap.add_argument("--threads", default="1,2", help="thread counts of the one tetscan rank to measure")
     ap.add_argument("--no-vtk", action="store_true")
     ap.add_argument("--json")
     ap.add_argument("--plot")
@@ -66,22 +68,34 @@ def main():
     use_vtk = not args.no_vtk and vtk_available() and args.mesh.endswith(".vtk")
     tmp = tempfile.mkdtemp(prefix="tetscan-bench-")
     results = []
+    thread_counts = [int(t) for t in args.threads.split(",")]
     for view in args.views.split(","):
-        runs = []
-        for k in range(args.frames):
-            stats_path = os.path.join(tmp, f"{view}-{k}.json")
-            runs.append(run_tetscan(args.binary, args.mesh, view, args, stats_path, os.path.join(tmp, f"{view}.png")))
-        render_s = statistics.median(r["phases_s"]["render"] for r in runs)
-        cpu_s = statistics.median(r["per_rank"][0]["render_cpu_s"] for r in runs)
-        fragments = runs[0]["per_rank"][0]["fragments"]
-        entry = {"view": view, "azimuth_elevation_zoom": VIEWS[view], "render_s_median": render_s,
-                 "render_cpu_s_median": cpu_s, "total_s_median": statistics.median(r["phases_s"]["total"] for r in runs),
-                 "fragments": fragments, "fragments_per_second": fragments / render_s if render_s > 0 else 0,
-                 "pixels": runs[0]["per_rank"][0]["pixels"], "phases_s": runs[len(runs) // 2]["phases_s"]}
+        entry = {"view": view, "azimuth_elevation_zoom": VIEWS[view], "by_threads": []}
+        for threads in thread_counts:
+            runs = []
+            for k in range(args.frames):
+                stats_path = os.path.join(tmp, f"{view}-{threads}-{k}.json")
+                runs.append(run_tetscan(args.binary, args.mesh, view, args, stats_path,
+                                        os.path.join(tmp, f"{view}.png"), threads))
+            render_s = statistics.median(r["phases_s"]["render"] for r in runs)
+            cpu_s = statistics.median(r["per_rank"][0]["render_cpu_s"] for r in runs)
+            fragments = runs[0]["per_rank"][0]["fragments"]
+            entry["fragments"] = fragments
+            entry["pixels"] = runs[0]["per_rank"][0]["pixels"]
+            entry["by_threads"].append({
+                "threads": threads, "render_s_median": render_s, "render_cpu_s_median": cpu_s,
+                "total_s_median": statistics.median(r["phases_s"]["total"] for r in runs),
+                "fragments_per_second": fragments / render_s if render_s > 0 else 0,
+                # CPU time summed over the threads: the work rate of one core.
+                "fragments_per_second_per_core": fragments / cpu_s if cpu_s > 0 else 0,
+                "phases_s": runs[len(runs) // 2]["phases_s"]})
         if use_vtk:
-            v = run_vtk(args.mesh, stats_path, args.frames, os.path.join(tmp, f"{view}-vtk.png"))
+            # The camera and transfer function tetscan used (its --stats "scene"), same size, in this run.
+            v = run_vtk(args.mesh, os.path.join(tmp, f"{view}-{thread_counts[0]}-0.json"), args.frames,
+                        os.path.join(tmp, f"{view}-vtk.png"))
             entry["vtk"] = v
-            entry["speedup_vs_vtk"] = v["median_s"] / render_s if render_s > 0 else None
+            for b in entry["by_threads"]:
+                b["speedup_vs_vtk"] = v["median_s"] / b["render_s_median"] if b["render_s_median"] > 0 else None
         results.append(entry)
         print(json.dumps(entry), file=sys.stderr)
     report = {"mesh": args.mesh, "size": args.size, "integrator": args.integrator, "frames": args.frames,
@@ -96,11 +110,15 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         names = [r["view"] for r in results]
-        fig, ax = plt.subplots(figsize=(6, 3.5))
+        fig, ax = plt.subplots(figsize=(7, 3.8))
         xs = range(len(names))
-        ax.bar([x - 0.2 for x in xs], [r["render_s_median"] for r in results], 0.4, label="tetscan (1 rank, 1 core)")
+        bars = len(thread_counts) + (1 if use_vtk else 0)
+        width = 0.8 / bars
+        for k, threads in enumerate(thread_counts):
+            ax.bar([x - 0.4 + width * (k + 0.5) for x in xs], [r["by_threads"][k]["render_s_median"] for r in results],
+                   width, label=f"tetscan, 1 rank, {threads} thread{'s' if threads > 1 else ''}")
         if use_vtk:
-            ax.bar([x + 0.2 for x in xs], [r["vtk"]["median_s"] for r in results], 0.4,
+            ax.bar([x - 0.4 + width * (bars - 0.5) for x in xs], [r["vtk"]["median_s"] for r in results], width,
                    label="VTK UG ray cast mapper (all cores)")
         ax.set_xticks(list(xs))
         ax.set_xticklabels(names)
