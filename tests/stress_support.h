@@ -394,13 +394,15 @@ inline void recordRow(const Row &row) {
 // Cases that fail today, kept visible (issue 7 stays open for them; docs/stress.md, "Known defects"): rays
 // lying exactly in interior face planes of the 6-split lattice in perspective. Such a face projects, after
 // rounding, to a sliver with a tiny area that covers the pixel; its crossing's depth and scalar come from
-// barycentric weights that the rounding does not determine, so the crossing lands off the ray (point data:
-// errors up to 6e-3) and the chain mixes tets from both sides of the plane (cell data: up to 0.12). The fix
+// barycentric weights that the rounding does not determine, so its depth lands anywhere along the face and the
+// chain can mix tets from both sides of the plane. With the scalar taken along the ray (ScreenTriangle::sBase)
+// point data come out right to float precision, but the crossings are still out of chain order (counted as
+// misordered), and for cell data the mixed chain is wrong (up to 0.12). The fix
 // is an exact 3D coverage predicate (orient3d of the eye, the pixel ray and each edge, with one symbolic
 // perturbation), not a tolerance. Such a row is printed and recorded as failing but does not fail the test;
 // when it starts passing, the test fails so that the mark is removed.
 inline const char *knownDefect(const std::string &caseName) {
-    static const char *const kCases[] = {"6-split point persp axis -z", "6-split point persp axis -x",
+    static const char *const kCases[] = {"6-split point persp axis -x",
                                          "6-split cell persp axis -z", "6-split cell persp axis -x",
                                          "6-split renumbered persp axis -z"};
     for (const char *c : kCases)

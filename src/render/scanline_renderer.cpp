@@ -25,10 +25,10 @@ struct Span {
     // the crossing's depth and scalar are convex combinations of the vertex values, even for a face seen
     // nearly edge-on (expanding them into one linear form per span loses that: its denominator cancels).
     double edgeRow[3], edgePerX[3], edgeX[3];
-    double tWeight[3], sWeight[3], norm[3];
+    double tWeight[3], norm[3];
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
-    // Near-clipped faces (ScreenTriangle::nearClipped): t = (tN + tNu u) / (tD + tDu u),
-    // s = sB + sBu u + t (sT + sTu u), from the face's plane.
+    // From the face's plane (ScreenTriangle): s = sB + sBu u + t (sT + sTu u) for every face, and for
+    // near-clipped faces (plane) t = (tN + tNu u) / (tD + tDu u).
     bool plane;
     double tN, tNu, tD, tDu, sB, sBu, sT, sTu;
     double cellFrom, cellTo;
@@ -291,16 +291,13 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 sp.edgePerX[k] = -(st.y[c] - st.y[a]);
                 sp.edgeX[k] = st.x[a];
                 sp.tWeight[k] = st.tWeight[k];
-                sp.sWeight[k] = st.sWeight[k];
                 sp.norm[k] = st.norm[k];
             }
             sp.plane = st.nearClipped;
-            if (sp.plane) {
-                sp.tN = st.tNum.c + st.tNum.cv * v, sp.tNu = st.tNum.cu;
-                sp.tD = st.tDen.c + st.tDen.cv * v, sp.tDu = st.tDen.cu;
-                sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
-                sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
-            }
+            sp.tN = st.tNum.c + st.tNum.cv * v, sp.tNu = st.tNum.cu;
+            sp.tD = st.tDen.c + st.tDen.cv * v, sp.tDu = st.tDen.cu;
+            sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
+            sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
             sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             sp.fromPerU = st.fromSlope.cu;
             sp.cellFrom = st.cellFrom;
@@ -367,7 +364,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 const double inv = 1.0 / (w[0] * sp.norm[0] + w[1] * sp.norm[1] + w[2] * sp.norm[2]);
                 const double t = (w[0] * sp.tWeight[0] + w[1] * sp.tWeight[1] + w[2] * sp.tWeight[2]) * inv;
                 c.t = t > 0 ? t : 0.0; // crossings at the eye (or rounding below it) start the ray
-                c.s = (w[0] * sp.sWeight[0] + w[1] * sp.sWeight[1] + w[2] * sp.sWeight[2]) * inv;
+                c.s = sp.sB + sp.sBu * u + c.t * (sp.sT + sp.sTu * u);
             }
             // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
             // order barely changes. Those starting here are sorted apart and merged when there are many (a

@@ -140,7 +140,7 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
     const Vec3 ru = cam.right() * cam.halfWidth(), rv = cam.up() * cam.halfHeight();
     ScreenTriangle base;
     base.faceId = tri.faceId;
-    // Scalar at a polygon vertex: the face's linear interpolant (clip points lie on face edges).
+    // The face's plane and its linear field's gradient in the plane.
     const Vec3 e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0];
     const Vec3 n = cross(e1, e2);
     const double nn = dot(n, n);
@@ -149,15 +149,11 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
         const double d1 = tri.s[1] - tri.s[0], d2 = tri.s[2] - tri.s[0];
         g = (cross(e2, n) * d1 + cross(n, e1) * d2) / nn;
     }
-    auto scalarAt = [&](Vec3 q, int vertex) {
-        return vertex >= 0 ? tri.s[vertex] : tri.s[0] + dot(g, q - tri.p[0]);
-    };
-
-    // The face's plane n . (x - p0) = 0 and field s0 + g . (x - p0), relative to the eye, for clipped
-    // triangles. Ray o + t d with (perspective) o = eye, d = fw + u ru + v rv or (orthographic)
-    // o = eye + u ru + v rv, d = fw: t = n . (p0 - o) / n . d and s = sEye + g . (o - eye) + t g . d.
+    // The face's plane n . (x - p0) = 0 and field s0 + g . (x - p0), relative to the eye. Ray o + t d with
+    // (perspective) o = eye, d = fw + u ru + v rv or (orthographic) o = eye + u ru + v rv, d = fw:
+    // t = n . (p0 - o) / n . d and s = sEye + g . (o - eye) + t g . d.
     const bool clipped = m == 4 || polyVertex[0] < 0 || polyVertex[1] < 0 || polyVertex[2] < 0;
-    if (clipped) {
+    {
         const double toFace = dot(n, tri.p[0] - cam.eye());
         const double sEye = tri.s[0] + dot(g, cam.eye() - tri.p[0]);
         if (cam.orthographic()) {
@@ -171,7 +167,7 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
             base.sBase = {sEye, 0, 0};
             base.sPerT = {dot(g, fw), dot(g, ru), dot(g, rv)};
         }
-        base.nearClipped = true;
+        base.nearClipped = clipped;
     }
 
     auto finish = [&](ScreenTriangle &st, int a, int b, int c) {
@@ -182,15 +178,13 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
             project(q, st.x[k], st.y[k]);
             yMin = std::min(yMin, st.y[k]);
             yMax = std::max(yMax, st.y[k]);
-            const double z = polyDepth[ids[k]], sv = scalarAt(q, polyVertex[ids[k]]);
+            const double z = polyDepth[ids[k]];
             if (cam.orthographic()) {
                 st.norm[k] = 1.0;
                 st.tWeight[k] = z;
-                st.sWeight[k] = sv;
             } else {
                 st.norm[k] = 1.0 / z;
                 st.tWeight[k] = 1.0;
-                st.sWeight[k] = sv / z;
             }
         }
         st.orientation = orient2dSign(st.x[0], st.y[0], st.x[1], st.y[1], st.x[2], st.y[2]);

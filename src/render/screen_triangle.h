@@ -28,16 +28,19 @@ struct ScreenTriangle {
     int orientation = 0;    // exact sign of orient2d(x, y); 0 covers nothing
     int rowBegin = 0;       // candidate rows [rowBegin, rowEnd): every row whose centre line may be covered
     int rowEnd = 0;
-    // Crossing depth and scalar from the pixel's 2D barycentric weights w_k (proportional to the edge
-    // functions, so they are consistent with the coverage rule and stay in [0, 1] for a covered pixel):
-    //   t = sum w_k tWeight[k] / sum w_k norm[k],   s = sum w_k sWeight[k] / sum w_k norm[k].
-    // Perspective: norm = 1/z_k, tWeight = 1, sWeight = s_k/z_k (perspective-correct interpolation; t = z
-    // because the ray direction has unit forward component). Orthographic: norm = 1, tWeight = z_k, sWeight = s_k.
-    double tWeight[3], sWeight[3], norm[3];
+    // Crossing depth from the pixel's 2D barycentric weights w_k (proportional to the edge functions, so they
+    // are consistent with the coverage rule and stay in [0, 1] for a covered pixel):
+    //   t = sum w_k tWeight[k] / sum w_k norm[k].
+    // Perspective: norm = 1/z_k, tWeight = 1 (perspective-correct; t = z because the ray direction has unit
+    // forward component). Orthographic: norm = 1, tWeight = z_k.
+    double tWeight[3], norm[3];
     LinearForm fromSlope;   // ds/dt inside the tet the ray comes from (extrapolation to the eye)
-    // A triangle cut by the near plane has clip points whose projections lie up to ~1e9 image widths away,
-    // where screen-space weights lose their precision; its crossings come from the face's plane instead:
-    //   t = tNum / tDen,   s = sBase + t * sPerT   (each a LinearForm in the pixel's u and v).
+    // The face's plane along the pixel ray (each a LinearForm in the pixel's u and v):
+    //   scalar at depth t on the ray:  s = sBase + t * sPerT  (the face's linear field, for every face: for a
+    //     face seen nearly edge-on, whose weights the rounding does not determine, the depth lands anywhere
+    //     along the face but the scalar is still the field on the ray at that depth);
+    //   depth of a near-clipped triangle: t = tNum / tDen (its clip points project up to ~1e9 image widths
+    //     away, where screen-space weights lose their precision).
     bool nearClipped = false;
     LinearForm tNum, tDen, sBase, sPerT;
     int32_t fromTet = kOutside, toTet = kOutside;
