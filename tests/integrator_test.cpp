@@ -416,7 +416,7 @@ TEST(Integrator, FactoryKnowsTheNamesAndRejectsOthers) {
         makeIntegrator("simpson", tf);
         FAIL() << "expected UsageError";
     } catch (const UsageError &e) {
-        EXPECT_STREQ(e.what(), "unknown integrator \"simpson\" (known: accurate, midpoint)");
+        EXPECT_STREQ(e.what(), "unknown integrator \"simpson\" (known: accurate, midpoint, preintegrated[:N])");
         EXPECT_EQ(e.exitCode(), kExitUsage);
     }
 }

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Run time against error (issue 8): renders datasets with each integrator and early-termination threshold,
+"""Run time against error (issue 8): renders datasets with each integrator (midpoint, accurate, preintegrated
+with table sizes 32, 128, 512) and early-termination threshold,
 measures the render phase (minimum and median of --frames, thread CPU time, from --stats) and the error
 against the oracle (max and RMS over all channels, from `tetscan diff --json`), prints JSON and plots time
 against max error with the Pareto front marked.
@@ -28,7 +29,7 @@ DATASETS = {
 }
 # (integrator, early-termination threshold): the production default is ("accurate", 1e-5).
 CONFIGS = [("midpoint", 0.0), ("midpoint", 1e-2), ("accurate", 0.0), ("accurate", 1e-5), ("accurate", 1e-3),
-           ("accurate", 1e-2)]
+           ("accurate", 1e-2), ("preintegrated:32", 1e-5), ("preintegrated:128", 1e-5), ("preintegrated:512", 1e-5)]
 VIEW = ["--azimuth", "30", "--elevation", "20"]
 
 
@@ -108,7 +109,8 @@ def main():
             pts = [(r["render_cpu_s"], max(r["max_error"], 1e-9)) for r in rows]
             front = set(pareto(pts))
             for k, (r, (t, e)) in enumerate(zip(rows, pts)):
-                ax.scatter(t, e, marker="o" if r["integrator"] == "accurate" else "s",
+                marker = {"accurate": "o", "midpoint": "s"}.get(r["integrator"], "^")
+                ax.scatter(t, e, marker=marker,
                            color="tab:red" if k in front else "tab:gray", zorder=3)
                 ax.annotate(f'{r["integrator"]}\nterm {r["termination"]:g}', (t, e), fontsize=7,
                             textcoords="offset points", xytext=(4, 4))

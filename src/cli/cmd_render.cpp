@@ -236,7 +236,8 @@ void addRenderCommand(CLI::App &app, CommandAction &run) {
     addSceneOptions(*cmd, opts->scene);
     cmd->add_option("-o,--output", opts->output, "output image (.png or .exr)")->required();
     cmd->add_option("--scheme", opts->scheme, "image-space subdivision: horizontal or recursive");
-    cmd->add_option("--integrator", opts->integrator, "midpoint or accurate (default)");
+    cmd->add_option("--integrator", opts->integrator,
+                    "accurate (default), midpoint, or preintegrated[:N] (N x N table, default 256)");
     cmd->add_option("--stats", opts->statsPath, "write statistics JSON (SPEC section 6)");
     cmd->add_option("--work-model", opts->workModelPath,
                     "work model coefficients JSON (default: data/work-model.json, see docs/parallel.md)");
