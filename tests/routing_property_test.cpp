@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <algorithm>
 
 namespace tetscan {
@@ -83,15 +85,36 @@ void assertReplication(const TriangleSetup &setup, const std::vector<RenderTrian
     }
 }
 
-TETSCAN_PROP(BorderReplication, EveryRankHoldsEveryFaceCoveringItsRegion, 1000) {
-    const test::ScreenCase screen = drawScreenCase(96, 64);
-    const Camera camera(screen.view, screen.width, screen.height);
-    const TriangleSetup setup(camera, screen.sceneRadius);
-    const int count = *rc::gen::inRange(1, 40);
+// A screen, up to 40 random faces seen by its camera, a rank count 1..64 and work coefficients: what both
+// border-replication properties draw.
+struct RoutingCase {
+    test::ScreenCase screen;
+    std::unique_ptr<Camera> camera;
+    std::unique_ptr<TriangleSetup> setup;
     std::vector<RenderTriangle> tris;
-    for (int f = 0; f < count; ++f) tris.push_back(drawTriangle(screen, camera, uint32_t(f)));
-    const int parts = *rc::gen::inRange(1, 65);
-    const WorkCoefficients k = drawCoefficients();
+    int parts = 1;
+    WorkCoefficients k;
+};
+
+RoutingCase drawRoutingCase() {
+    RoutingCase c;
+    c.screen = drawScreenCase(96, 64);
+    c.camera = std::make_unique<Camera>(c.screen.view, c.screen.width, c.screen.height);
+    c.setup = std::make_unique<TriangleSetup>(*c.camera, c.screen.sceneRadius);
+    const int count = *rc::gen::inRange(1, 40);
+    for (int f = 0; f < count; ++f) c.tris.push_back(drawTriangle(c.screen, *c.camera, uint32_t(f)));
+    c.parts = *rc::gen::inRange(1, 65);
+    c.k = drawCoefficients();
+    return c;
+}
+
+TETSCAN_PROP(BorderReplication, EveryRankHoldsEveryFaceCoveringItsRegion, 1000) {
+    const RoutingCase c = drawRoutingCase();
+    const test::ScreenCase &screen = c.screen;
+    const TriangleSetup &setup = *c.setup;
+    const std::vector<RenderTriangle> &tris = c.tris;
+    const int parts = c.parts;
+    const WorkCoefficients &k = c.k;
     const FaceBoxList faces = test::faceBoxesOf(setup, tris, screen.width, screen.height);
     for (const Scheme scheme : {Scheme::Horizontal, Scheme::Recursive}) {
         const std::vector<Region> regions = test::partitionOf(scheme, faces, screen.width, screen.height, parts, k);
@@ -109,17 +132,15 @@ TETSCAN_PROP(BorderReplication, EveryRankHoldsEveryFaceCoveringItsRegion, 1000) 
 }
 
 TETSCAN_PROP(BorderReplication, StoreAndForwardDeliversTheDirectExchangesMultisets, 1000) {
-    const test::ScreenCase screen = drawScreenCase(96, 64);
-    const Camera camera(screen.view, screen.width, screen.height);
-    const TriangleSetup setup(camera, screen.sceneRadius);
-    const int count = *rc::gen::inRange(1, 40);
-    std::vector<RenderTriangle> tris;
-    for (int f = 0; f < count; ++f) tris.push_back(drawTriangle(screen, camera, uint32_t(f)));
-    const int parts = *rc::gen::inRange(1, 65);
-    const WorkCoefficients k = drawCoefficients();
+    const RoutingCase c = drawRoutingCase();
+    const test::ScreenCase &screen = c.screen;
+    const TriangleSetup &setup = *c.setup;
+    const std::vector<RenderTriangle> &tris = c.tris;
+    const int parts = c.parts;
+    const WorkCoefficients &k = c.k;
     // Step 1 hands out contiguous blocks; any assignment must work, so each face gets a random first owner.
     std::vector<int> owner;
-    for (int f = 0; f < count; ++f) owner.push_back(*rc::gen::inRange(0, parts));
+    for (int f = 0; f < int(tris.size()); ++f) owner.push_back(*rc::gen::inRange(0, parts));
     const FaceBoxList faces = test::faceBoxesOf(setup, tris, screen.width, screen.height);
     Routing forwarded = test::routeStoreAndForward(faces, owner, screen.width, screen.height, parts, k);
     // The group sums of the distributed histograms give the same partition as the global histograms.

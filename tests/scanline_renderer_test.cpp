@@ -67,24 +67,7 @@ double boxChord(const Ray &ray, Vec3 lo, Vec3 hi, double &tIn, double &tOut) {
     return tOut > tIn ? (tOut - tIn) * length(ray.direction) : 0;
 }
 
-ViewSpec orthoView(Vec3 eye, Vec3 target, Vec3 up, double height) {
-    ViewSpec v;
-    v.eye = eye;
-    v.target = target;
-    v.up = up;
-    v.projection = Projection::Orthographic;
-    v.orthoHeight = height;
-    return v;
-}
 
-ViewSpec perspectiveView(Vec3 eye, Vec3 target, Vec3 up, double fov) {
-    ViewSpec v;
-    v.eye = eye;
-    v.target = target;
-    v.up = up;
-    v.fovYDeg = fov;
-    return v;
-}
 
 TEST(ScanlineRenderer, SingleTetrahedronChordsMatchPlaneClipping) {
     const TetMesh mesh = singleTetrahedron({Vec3{0, 0, 0}, Vec3{2, 0.1, 0}, Vec3{0.3, 1.7, 0.2}, Vec3{0.4, 0.5, 1.9}});
@@ -127,7 +110,7 @@ TEST(ScanlineRenderer, AlignedLatticeIsWatertight) {
         } views[] = {{{2, 2, 10}, {2, 2, 0}, {0, 1, 0}}, {{2, -10, 2}, {2, 0, 2}, {0, 0, 1}},
                      {{10, 2, 2}, {0, 2, 2}, {0, 1, 0}}, {{2, 2, -10}, {2, 2, 0}, {1, 0, 0}}};
         for (const auto &v : views) {
-            const Camera camera(orthoView(v.eye, v.target, v.up, 4.5), 9, 9);
+            const Camera camera(orthographicView(v.eye, v.target, v.up, 4.5), 9, 9);
             const Rendered r = renderMesh(mesh, camera);
             EXPECT_EQ(r.stats.brokenChains, 0u);
             for (int j = 0; j < 9; ++j)
@@ -197,7 +180,7 @@ TEST(ScanlineRenderer, GapOfNonConvexMeshContributesNothing) {
     // U shape: 3x3x1 cubes of size 1 without the notch i in [1,2), j in [1,3).
     const TetMesh mesh = nonConvexU(1);
     // Looking along -x through the arms at heights y in (1, 3): the ray crosses x in [0,1] and [2,3] only.
-    const Camera camera(orthoView({10, 2, 0.5}, {0, 2, 0.5}, {0, 1, 0}, 1.0), 8, 8);
+    const Camera camera(orthographicView({10, 2, 0.5}, {0, 2, 0.5}, {0, 1, 0}, 1.0), 8, 8);
     const Rendered r = renderMesh(mesh, camera);
     EXPECT_EQ(r.stats.brokenChains, 0u);
     for (int j = 0; j < 8; ++j)

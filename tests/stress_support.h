@@ -63,25 +63,7 @@ inline constexpr double kPi = 3.14159265358979323846;
 // ---------------------------------------------------------------------------------------------------------
 // Scenes and views
 
-inline ViewSpec orthographicView(Vec3 eye, Vec3 target, Vec3 up, double height) {
-    ViewSpec v;
-    v.eye = eye;
-    v.target = target;
-    v.up = up;
-    v.projection = Projection::Orthographic;
-    v.orthoHeight = height;
-    return v;
-}
 
-inline ViewSpec perspectiveView(Vec3 eye, Vec3 target, Vec3 up, double fovYDeg) {
-    ViewSpec v;
-    v.eye = eye;
-    v.target = target;
-    v.up = up;
-    v.projection = Projection::Perspective;
-    v.fovYDeg = fovYDeg;
-    return v;
-}
 
 // A transfer function over [lo, hi] with colour varying over the whole range (a lost or doubled crossing
 // changes the colour, not only the opacity) and opacity at most `maxAlpha`, linear pieces only.

@@ -23,6 +23,22 @@ struct ViewSpec {
     double orthoHeight = 2.0; // orthographic: world distance between top and bottom image edges
 };
 
+// View builders (tests, tools): everything else at its default.
+inline ViewSpec perspectiveView(Vec3 eye, Vec3 target, Vec3 up, double fovYDeg) {
+    ViewSpec v;
+    v.eye = eye, v.target = target, v.up = up;
+    v.projection = Projection::Perspective;
+    v.fovYDeg = fovYDeg;
+    return v;
+}
+inline ViewSpec orthographicView(Vec3 eye, Vec3 target, Vec3 up, double height) {
+    ViewSpec v;
+    v.eye = eye, v.target = target, v.up = up;
+    v.projection = Projection::Orthographic;
+    v.orthoHeight = height;
+    return v;
+}
+
 struct Ray {
     Vec3 origin;
     Vec3 direction; // not normalised: forward has unit length, the image-plane offset is added to it
