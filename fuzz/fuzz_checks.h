@@ -267,6 +267,15 @@ inline bool sameBits(const std::vector<double> &a, const std::vector<double> &b)
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
+// Field values survive the round trip exactly, except that a NaN comes back as some NaN: the ASCII writer
+// prints "nan", which carries neither the sign nor the payload (found by the fuzzer: float NaNs 0xffffffff).
+inline bool sameValues(const std::vector<double> &a, const std::vector<double> &b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (std::memcmp(&a[i], &b[i], sizeof(double)) != 0 && !(std::isnan(a[i]) && std::isnan(b[i]))) return false;
+    return true;
+}
+
 // Fields compared as a set: the writer groups them (SCALARS, VECTORS, then one FIELD block), so their
 // order in the file may differ from the order in the mesh.
 inline void checkSameFields(std::vector<Field> a, std::vector<Field> b, const char *kind, const std::string &target) {
@@ -289,17 +298,17 @@ inline void checkSameFields(std::vector<Field> a, std::vector<Field> b, const ch
     for (size_t i = 0; i < a.size(); ++i) {
         const std::string expected = a[i].name.empty() ? "unnamed" : a[i].name; // the writer's name for ""
         if (expected != b[i].name || a[i].components != b[i].components || a[i].association != b[i].association ||
-            !sameBits(a[i].values, b[i].values))
+            !sameValues(a[i].values, b[i].values))
             fuzzFail(target, std::string(kind) + " field '" + a[i].name + "' (" + std::to_string(a[i].components) +
                                  " components, " + std::to_string(a[i].values.size()) + " values) came back as '" +
                                  b[i].name + "' (" + std::to_string(b[i].components) + " components, " +
                                  std::to_string(b[i].values.size()) + " values, bits " +
-                                 (sameBits(a[i].values, b[i].values) ? "equal" : "different") + ")");
+                                 (sameValues(a[i].values, b[i].values) ? "equal" : "different") + ")");
     }
 }
 
 // What the reader accepts, the writer must write (in both encodings) and the reader read back with
-// bit-identical points, the same tets and the same fields.
+// bit-identical points, the same tets and the same field values (NaN for NaN).
 inline FuzzResult fuzzVtkRoundTrip(std::string_view input) {
     const std::string target = "vtk_round_trip";
     TetMesh mesh;
