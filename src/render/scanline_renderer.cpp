@@ -30,7 +30,7 @@ struct Span {
     // From the face's plane (ScreenTriangle): s = sB + sBu u + t (sT + sTu u) for every face, and for
     // near-clipped faces (plane) t = (tN + tNu u) / (tD + tDu u).
     bool plane;
-    double tN, tNu, tD, tDu, sB, sBu, sT, sTu;
+    double tN, tNu, tD, tDu, sB, sBu, sT, sTu, tLo, tHi;
     double cellFrom, cellTo;
     uint64_t chainStep;       // tetHash(toTet) - tetHash(fromTet), for the chain check
     int32_t fromTet, toTet;
@@ -298,6 +298,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             sp.tD = st.tDen.c + st.tDen.cv * v, sp.tDu = st.tDen.cu;
             sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
             sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
+            sp.tLo = st.tLo, sp.tHi = st.tHi;
             sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             sp.fromPerU = st.fromSlope.cu;
             sp.cellFrom = st.cellFrom;
@@ -355,7 +356,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 const Span &sp = spans[c.span];
                 if (sp.plane) {
                     const double t = (sp.tN + sp.tNu * u) / (sp.tD + sp.tDu * u);
-                    c.t = t > 0 ? t : 0.0;
+                    c.t = t >= sp.tLo ? (t <= sp.tHi ? t : sp.tHi) : sp.tLo; // also maps NaN to tLo
                     c.s = sp.sB + sp.sBu * u + c.t * (sp.sT + sp.sTu * u);
                     continue;
                 }

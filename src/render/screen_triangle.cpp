@@ -167,7 +167,13 @@ int TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle out[2]) const
             base.sBase = {sEye, 0, 0};
             base.sPerT = {dot(g, fw), dot(g, ru), dot(g, rv)};
         }
-        base.nearClipped = clipped;
+        // Only perspective clip points project far away; an orthographic face cut by the eye plane keeps
+        // well-conditioned weights, while its plane depth num / (n . fw) is 0/0 when it is seen edge-on.
+        base.nearClipped = clipped && !cam.orthographic();
+        // The plane depth is ill-conditioned for a face seen edge-on: kept within the face's own depths
+        // (t = z in perspective), as the weights keep every other crossing.
+        base.tLo = *std::min_element(polyDepth, polyDepth + m);
+        base.tHi = *std::max_element(polyDepth, polyDepth + m);
     }
 
     auto finish = [&](ScreenTriangle &st, int a, int b, int c) {

@@ -39,10 +39,11 @@ struct ScreenTriangle {
     //   scalar at depth t on the ray:  s = sBase + t * sPerT  (the face's linear field, for every face: for a
     //     face seen nearly edge-on, whose weights the rounding does not determine, the depth lands anywhere
     //     along the face but the scalar is still the field on the ray at that depth);
-    //   depth of a near-clipped triangle: t = tNum / tDen (its clip points project up to ~1e9 image widths
-    //     away, where screen-space weights lose their precision).
+    //   depth of a triangle cut by the perspective near plane: t = tNum / tDen, clamped to [tLo, tHi] (its
+    //     clip points project up to ~1e9 image widths away, where screen-space weights lose their precision).
     bool nearClipped = false;
     LinearForm tNum, tDen, sBase, sPerT;
+    double tLo = 0, tHi = 0; // near-clipped: the depths of the clipped polygon, which bound tNum / tDen
     int32_t fromTet = kOutside, toTet = kOutside;
     double cellFrom = 0, cellTo = 0;
     uint32_t faceId = 0;
