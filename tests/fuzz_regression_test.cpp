@@ -8,6 +8,7 @@
 #include "test_support.h"
 
 #include <filesystem>
+#include <cstdio>
 #include <map>
 
 namespace tetscan {
@@ -120,6 +121,24 @@ TEST(FuzzRegression, MinimisedCrashersStayFixed) {
     for (const auto &[target, entry] : fuzzEntries()) {
         SCOPED_TRACE(target);
         runAll("regressions", target);
+    }
+}
+
+// Findings not fixed yet (docs/fuzzing.md, "Known defects"): each must still fail its check, so that a fix
+// is noticed and the file moves to fuzz/regressions/.
+TEST(FuzzRegression, KnownDefectsStillFail) {
+    std::error_code ec;
+    for (const fs::directory_entry &dir : fs::directory_iterator(fuzzDir("known"), ec)) {
+        const std::string target = dir.path().filename().string();
+        ASSERT_TRUE(fuzzEntries().count(target)) << "no entry for known " << dir.path();
+        for (const fs::path &file : filesOf("known", target)) {
+            try {
+                fuzzEntries().at(target)(test::readFile(file.string()));
+                ADD_FAILURE() << file << " passes now: move it to fuzz/regressions/" << target;
+            } catch (const FuzzCheckFailure &e) {
+                std::printf("known defect %s: %s\n", file.filename().c_str(), e.what());
+            }
+        }
     }
 }
 
