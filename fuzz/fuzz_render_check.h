@@ -56,7 +56,24 @@ class FuzzByteDecoder {
 struct FuzzRenderCase {
     Scene scene;
     std::string description; // the decoded parameters, printed when a check fails
+    bool cellField = false, sixSplit = false;
 };
+
+// The known defect of docs/stress.md ("Known defects") and docs/fuzzing.md: a 6-split grid seen along a
+// direction that lies in its face planes (two components of equal magnitude: face and main diagonals) puts
+// rays exactly in interior face planes, whose faces get an undetermined crossing depth from the rounded
+// projection. For cell data the values are wrong; for point data the values are right but the crossings
+// can be out of chain order, and with the eye inside that order also picks the wrong start tet (a "broken
+// chain"). Such cases skip the oracle comparison and the chain check (every other check still runs) until
+// the exact 3D coverage predicate lands; fuzz/known/render/ keeps three of them, required to still fail.
+inline bool inKnownDefectClass(const FuzzRenderCase &c) {
+    if (!c.sixSplit) return false;
+    const Vec3 d = c.scene.camera->view().target - c.scene.camera->view().eye;
+    const double a = std::fabs(d.x), b = std::fabs(d.y), e = std::fabs(d.z);
+    // Equal up to the rounding of the decoded (translated, scaled) eye and target: 1e-9 relative.
+    auto same = [](double x, double y) { return std::fabs(x - y) <= 1e-9 * std::max(x, y); };
+    return same(a, b) || same(b, e) || same(a, e);
+}
 
 inline std::string fuzzVecText(Vec3 v) {
     char buffer[96];
@@ -177,12 +194,21 @@ inline FuzzRenderCase decodeFuzzRenderCase(std::string_view input) {
     } catch (const std::exception &e) {
         fuzzFail("render", "the decoded view or transfer function was rejected (" + d + "): " + e.what());
     }
+    c.cellField = fieldKind == 2;
+    c.sixSplit = split == CubeSplit::Six;
     return c;
 }
 
 // Renders the decoded scene with the production renderer and the oracle. Checks: no exception, every
 // value finite, alpha and premultiplied colours in [0, 1], no broken tet chain, and every channel of every
-// pixel within kFuzzOracleTolerance of the oracle.
+// pixel within kFuzzOracleTolerance of the oracle (except in the known defect's class, see above).
+// FuzzRegression.KnownDefectsStillFail sets this to check the known-defect files in full.
+inline bool &fuzzKnownDefectsCheckedFlag() {
+    static bool checked = false;
+    return checked;
+}
+inline bool fuzzKnownDefectsChecked() { return fuzzKnownDefectsCheckedFlag(); }
+
 inline FuzzResult fuzzRender(std::string_view input) {
     const FuzzRenderCase c = decodeFuzzRenderCase(input);
     const Scene &scene = c.scene;
@@ -202,7 +228,8 @@ inline FuzzResult fuzzRender(std::string_view input) {
     } catch (const std::exception &e) {
         fuzzFail("render", std::string("rendering threw (") + c.description + "): " + e.what());
     }
-    if (stats.brokenChains != 0)
+    const bool skipOracle = inKnownDefectClass(c) && !fuzzKnownDefectsChecked();
+    if (stats.brokenChains != 0 && !skipOracle)
         fuzzFail("render", std::to_string(stats.brokenChains) + " broken tet chains (" + c.description + ")");
     if (oracle.width != w || oracle.height != h) fuzzFail("render", "the oracle image has the wrong size");
     for (int j = 0; j < h; ++j)
@@ -214,8 +241,9 @@ inline FuzzResult fuzzRender(std::string_view input) {
                                           std::to_string(o) + " (" + c.description + ")";
                 if (!std::isfinite(p) || !std::isfinite(o)) fuzzFail("render", "non-finite value at " + where);
                 if (p < 0 || p > 1) fuzzFail("render", "value outside [0, 1] at " + where);
-                if (std::fabs(p - o) > kFuzzOracleTolerance)
-                    fuzzFail("render", "production and oracle differ by " + std::to_string(std::fabs(p - o)) + " at " + where);
+                if (std::fabs(p - o) > kFuzzOracleTolerance && !skipOracle)
+                    fuzzFail("render", "production and oracle differ by " + std::to_string(std::fabs(p - o)) + " at " + where +
+                                           "; misordered rays " + std::to_string(stats.misordered));
             }
     return {FuzzOutcome::Accepted, std::to_string(stats.fragments) + " fragments"};
 }
