@@ -59,22 +59,6 @@ struct FuzzRenderCase {
     bool cellField = false, sixSplit = false;
 };
 
-// The known defect of docs/stress.md ("Known defects") and docs/fuzzing.md: a 6-split grid seen along a
-// direction that lies in its face planes (two components of equal magnitude: face and main diagonals) puts
-// rays exactly in interior face planes, whose faces get an undetermined crossing depth from the rounded
-// projection. For cell data the values are wrong; for point data the values are right but the crossings
-// can be out of chain order, and with the eye inside that order also picks the wrong start tet (a "broken
-// chain"). Such cases skip the oracle comparison and the chain check (every other check still runs) until
-// the exact 3D coverage predicate lands; fuzz/known/render/ keeps three of them, required to still fail.
-inline bool inKnownDefectClass(const FuzzRenderCase &c) {
-    if (!c.sixSplit) return false;
-    const Vec3 d = c.scene.camera->view().target - c.scene.camera->view().eye;
-    const double a = std::fabs(d.x), b = std::fabs(d.y), e = std::fabs(d.z);
-    // Equal up to the rounding of the decoded (translated, scaled) eye and target: 1e-9 relative.
-    auto same = [](double x, double y) { return std::fabs(x - y) <= 1e-9 * std::max(x, y); };
-    return same(a, b) || same(b, e) || same(a, e);
-}
-
 inline std::string fuzzVecText(Vec3 v) {
     char buffer[96];
     std::snprintf(buffer, sizeof buffer, "(%.17g, %.17g, %.17g)", v.x, v.y, v.z);
@@ -201,20 +185,17 @@ inline FuzzRenderCase decodeFuzzRenderCase(std::string_view input) {
 
 // Renders the decoded scene with the production renderer and the oracle. Checks: no exception, every
 // value finite, alpha and premultiplied colours in [0, 1], no broken tet chain, and every channel of every
-// pixel within kFuzzOracleTolerance of the oracle (except in the known defect's class, see above).
-// FuzzRegression.KnownDefectsStillFail sets this to check the known-defect files in full.
-inline bool &fuzzKnownDefectsCheckedFlag() {
-    static bool checked = false;
-    return checked;
-}
-inline bool fuzzKnownDefectsChecked() { return fuzzKnownDefectsCheckedFlag(); }
-
+// pixel within kFuzzOracleTolerance of the oracle's ray, or of one of its four rays shifted by
+// (+-kTieShiftX, +-kTieShiftY) pixels: production promises the crossings of *some* slightly shifted ray where
+// a ray is a tie (exactly through an edge or in a face plane, where cell data jump; docs/design.md). A
+// shift that small moves the integral by far less than the tolerance except at such a jump.
 inline FuzzResult fuzzRender(std::string_view input) {
     const FuzzRenderCase c = decodeFuzzRenderCase(input);
     const Scene &scene = c.scene;
     const int w = scene.camera->width(), h = scene.camera->height();
     Image production, oracle;
     RenderStats stats;
+    std::unique_ptr<OracleRenderer> shiftedOracle;
     try {
         const FrameSetup frame = setUpFrame(scene);
         const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
@@ -228,12 +209,20 @@ inline FuzzResult fuzzRender(std::string_view input) {
     } catch (const std::exception &e) {
         fuzzFail("render", std::string("rendering threw (") + c.description + "): " + e.what());
     }
-    const bool skipOracle = inKnownDefectClass(c) && !fuzzKnownDefectsChecked();
-    if (stats.brokenChains != 0 && !skipOracle)
+    if (stats.brokenChains != 0)
         fuzzFail("render", std::to_string(stats.brokenChains) + " broken tet chains (" + c.description + ")");
     if (oracle.width != w || oracle.height != h) fuzzFail("render", "the oracle image has the wrong size");
+    // The largest channel difference between production's pixel and the oracle's ray through (px, py).
+    auto differenceAt = [&](int i, int j, double px, double py) {
+        if (!shiftedOracle) shiftedOracle = std::make_unique<OracleRenderer>(scene.mesh, scene.scalar, *scene.tf, *scene.camera);
+        const OraclePixel o = shiftedOracle->traceRay(scene.camera->rayAt(px, py));
+        double d = 0;
+        for (int ch = 0; ch < 4; ++ch) d = std::max(d, std::fabs(double(production.pixel(i, j)[ch]) - double(float(o.rgba[ch]))));
+        return d;
+    };
     for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i)
+        for (int i = 0; i < w; ++i) {
+            bool within = true;
             for (int ch = 0; ch < 4; ++ch) {
                 const double p = production.pixel(i, j)[ch], o = oracle.pixel(i, j)[ch];
                 const std::string where = "pixel (" + std::to_string(i) + ", " + std::to_string(j) + ") channel " +
@@ -241,10 +230,23 @@ inline FuzzResult fuzzRender(std::string_view input) {
                                           std::to_string(o) + " (" + c.description + ")";
                 if (!std::isfinite(p) || !std::isfinite(o)) fuzzFail("render", "non-finite value at " + where);
                 if (p < 0 || p > 1) fuzzFail("render", "value outside [0, 1] at " + where);
-                if (std::fabs(p - o) > kFuzzOracleTolerance && !skipOracle)
-                    fuzzFail("render", "production and oracle differ by " + std::to_string(std::fabs(p - o)) + " at " + where +
-                                           "; misordered rays " + std::to_string(stats.misordered));
+                within = within && std::fabs(p - o) <= kFuzzOracleTolerance;
             }
+            if (within) continue;
+            double nearest = INFINITY;
+            for (double sx : {1.0, -1.0})
+                for (double sy : {1.0, -1.0})
+                    try {
+                        nearest = std::min(nearest, differenceAt(i, j, i + 0.5 + sx * kTieShiftX, j + 0.5 + sy * kTieShiftY));
+                    } catch (const std::exception &e) {
+                        fuzzFail("render", std::string("the oracle threw (") + c.description + "): " + e.what());
+                    }
+            if (!(nearest <= kFuzzOracleTolerance))
+                fuzzFail("render", "production differs from the oracle's ray and from all four tie-shifted rays, the nearest by " +
+                                       std::to_string(nearest) + ", at pixel (" + std::to_string(i) + ", " +
+                                       std::to_string(j) + "); misordered rays " + std::to_string(stats.misordered) +
+                                       " (" + c.description + ")");
+        }
     return {FuzzOutcome::Accepted, std::to_string(stats.fragments) + " fragments"};
 }
 

@@ -50,6 +50,14 @@ struct OraclePixel {
     std::vector<OracleSegment> segments; // non-empty chords, front to back (before overlap trimming)
 };
 
+// Production resolves a ray exactly through an edge or a vertex, or lying in a face plane, as the ray of the
+// pixel point shifted by (+e, +e^2) for an infinitesimal e > 0 (x right, y down; docs/design.md,
+// "Watertight coverage"). Comparisons with the oracle realise it with these finite shifts, in pixels: far
+// above the rounding of a ray (2^-52 relative) and far below a pixel; the y shift is smaller again, so it
+// decides only where the x shift cannot (a plane containing the image's x direction).
+inline constexpr double kTieShiftX = 1e-7;
+inline constexpr double kTieShiftY = 1e-10;
+
 class OracleRenderer {
   public:
     // Builds the Embree scene. The mesh must be positively oriented (the renderer's repairs guarantee it);

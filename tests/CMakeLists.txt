@@ -2,11 +2,12 @@
 # Tests that need ../shared/data skip with a message when it is absent (TETSCAN_SHARED_DATA).
 find_package(GTest REQUIRED)
 find_package(rapidcheck REQUIRED)
+find_package(CGAL REQUIRED) # exact rationals: the independent reference of pixel_rays_test
 include(GoogleTest)
 
 file(GLOB TETSCAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TETSCAN_TEST_LIBS tetscan_parallel tetscan_render tetscan_validation tetscan_oracle tetscan_io tetscan_scene
-    tetscan_mesh tetscan_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json rapidcheck rapidcheck_gtest)
+    tetscan_mesh tetscan_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json rapidcheck rapidcheck_gtest CGAL::CGAL)
 
 foreach(src ${TETSCAN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

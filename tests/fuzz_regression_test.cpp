@@ -124,32 +124,6 @@ TEST(FuzzRegression, MinimisedCrashersStayFixed) {
     }
 }
 
-// Findings not fixed yet (docs/fuzzing.md, "Known defects"): each must still fail its check, so that a fix
-// is noticed and the file moves to fuzz/regressions/.
-TEST(FuzzRegression, KnownDefectsStillFail) {
-    fuzzKnownDefectsCheckedFlag() = true; // the render check's known-defect class is checked in full here
-    std::error_code ec;
-    for (const fs::directory_entry &dir : fs::directory_iterator(fuzzDir("known"), ec)) {
-        const std::string target = dir.path().filename().string();
-        ASSERT_TRUE(fuzzEntries().count(target)) << "no entry for known " << dir.path();
-        for (const fs::path &file : filesOf("known", target)) {
-            try {
-                fuzzEntries().at(target)(test::readFile(file.string()));
-                ADD_FAILURE() << file << " passes now: move it to fuzz/regressions/" << target;
-            } catch (const FuzzCheckFailure &e) {
-                std::printf("known defect %s: %s\n", file.filename().c_str(), e.what());
-            }
-        }
-    }
-    fuzzKnownDefectsCheckedFlag() = false;
-    // Without the flag the same files pass: the harness skips exactly this class, nothing else.
-    for (const fs::path &file : filesOf("known", "render")) {
-        const FuzzRenderCase c = decodeFuzzRenderCase(test::readFile(file.string()));
-        EXPECT_TRUE(inKnownDefectClass(c)) << file << " is not in the class the render check skips";
-        EXPECT_NO_THROW(fuzzRender(test::readFile(file.string()))) << file;
-    }
-}
-
 // The harness's own rules, so that a target cannot pass by accident.
 TEST(FuzzRegression, HarnessRejectsWhatItShould) {
     // Not gzip: a clean InputError naming the file.

@@ -52,14 +52,13 @@ RC_GTEST_PROP(TriangleRouting, ScreenBoxHoldsEveryCoveredPixelCentre, ()) {
     auto coord = [] { return *rc::gen::inRange(-24, 25) / 8.0; };
     const RenderTriangle tri =
         triangleAt({coord(), coord(), coord() + 1}, {coord(), coord(), coord() + 1}, {coord(), coord(), coord() + 1});
-    ScreenTriangle st[2];
-    const int n = setup.setup(tri, st);
+    ScreenTriangle st;
+    const bool setUp = setup.setup(tri, st);
     PixelBox box{};
     const bool visible = screenBox(setup, tri, width, height, box);
     for (int j = 0; j < height; ++j)
         for (int i = 0; i < width; ++i)
-            for (int k = 0; k < n; ++k)
-                if (st[k].covers(i + 0.5, j + 0.5)) {
+            if (setUp && st.covers(i + 0.5, j + 0.5)) {
                     RC_ASSERT(visible);
                     RC_ASSERT(box.x0 <= i && i <= box.x1 && box.y0 <= j && j <= box.y1);
                     RC_ASSERT(boxMeets(box, Region{i, j, i + 1, j + 1}));

@@ -59,18 +59,17 @@ bool holds(const std::vector<uint32_t> &sortedFaces, uint32_t face) {
 // The property: every face with a covered pixel centre in a region is held by that region's rank.
 void assertReplication(const TriangleSetup &setup, const std::vector<RenderTriangle> &tris, const Routing &routing) {
     for (uint32_t f = 0; f < tris.size(); ++f) {
-        ScreenTriangle st[2];
-        const int n = setup.setup(tris[f], st);
+        ScreenTriangle st;
+        const bool setUp = setup.setup(tris[f], st);
         for (size_t rank = 0; rank < routing.regions.size(); ++rank) {
             const Region &r = routing.regions[rank];
             if (r.empty()) {
                 RC_ASSERT(routing.faces[rank].empty());
                 continue;
             }
-            for (int k = 0; k < n; ++k)
-                for (int j = r.y0; j < r.y1; ++j) {
+            for (int j = r.y0; setUp && j < r.y1; ++j) {
                     int first, last;
-                    if (st[k].rowSpan(j, r.x0, r.x1, first, last)) {
+                    if (st.rowSpan(j, r.x0, r.x1, first, last)) {
                         RC_ASSERT(first >= r.x0);
                         RC_ASSERT(last < r.x1);
                         if (!holds(routing.faces[rank], f)) {
@@ -165,17 +164,16 @@ TETSCAN_PROP(Coverage, RowSpanIsExactlyTheCoveredPixelCentres, 1000) {
     const RenderTriangle tri = drawTriangle(screen, camera, 0);
     const int colBegin = *rc::gen::inRange(0, screen.width);
     const int colEnd = *rc::gen::inRange(colBegin + 1, screen.width + 1);
-    ScreenTriangle st[2];
-    const int n = setup.setup(tri, st);
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < screen.height; ++j) {
-            int first = 0, last = -1;
-            const bool any = st[k].rowSpan(j, colBegin, colEnd, first, last);
-            for (int i = colBegin; i < colEnd; ++i) {
-                const bool inSpan = any && first <= i && i <= last;
-                RC_ASSERT(inSpan == st[k].covers(i + 0.5, j + 0.5));
-            }
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return;
+    for (int j = 0; j < screen.height; ++j) {
+        int first = 0, last = -1;
+        const bool any = st.rowSpan(j, colBegin, colEnd, first, last);
+        for (int i = colBegin; i < colEnd; ++i) {
+            const bool inSpan = any && first <= i && i <= last;
+            RC_ASSERT(inSpan == st.covers(i + 0.5, j + 0.5));
         }
+    }
 }
 
 } // namespace

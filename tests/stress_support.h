@@ -235,15 +235,9 @@ inline OracleRender renderReference(const Scene &scene) {
     return out;
 }
 
-// The oracle's image of rays shifted to the side the production tie rule picks. A ray lying exactly in a
-// face plane is ill-conditioned (docs/oracle.md): the integral jumps as the ray moves, and each renderer
-// resolves it by its own half-open rule. Production's is the top-left perturbation of the pixel centre by
-// (+eps, +eps^2) in pixel coordinates (x right, y down; docs/design.md "Watertight coverage"), which
-// rayAt(i + 0.5 + kTieShiftX, j + 0.5 + kTieShiftY) realises with finite shifts: kTieShiftX is far above the
-// rounding of a ray origin (2^-52 relative) and far below a pixel; kTieShiftY is smaller again, so it decides
-// only where the x shift cannot (a plane containing the image's x direction).
-inline constexpr double kTieShiftX = 1e-7; // pixels
-inline constexpr double kTieShiftY = 1e-10; // pixels
+// The oracle's image of rays shifted to the side the production tie rule picks (kTieShiftX, kTieShiftY in
+// oracle_renderer.h). A ray lying exactly in a face plane is ill-conditioned (docs/oracle.md): the integral
+// jumps as the ray moves, and each renderer resolves it by its own half-open rule.
 inline OracleRender renderShiftedReference(const Scene &scene, double signX = 1, double signY = 1) {
     const auto t0 = std::chrono::steady_clock::now();
     const Camera &camera = *scene.camera;
@@ -373,40 +367,10 @@ inline void recordRow(const Row &row) {
     if (!out) ADD_FAILURE() << "cannot write the stress report row to " << dir;
 }
 
-// Cases that fail today, kept visible (issue 7 stays open for them; docs/stress.md, "Known defects"): rays
-// lying exactly in interior face planes of the 6-split lattice in perspective. Such a face projects, after
-// rounding, to a sliver with a tiny area that covers the pixel; its crossing's depth and scalar come from
-// barycentric weights that the rounding does not determine, so its depth lands anywhere along the face and the
-// chain can mix tets from both sides of the plane. With the scalar taken along the ray (ScreenTriangle::sBase)
-// point data come out right to float precision, but the crossings are still out of chain order (counted as
-// misordered), and for cell data the mixed chain is wrong (up to 0.12). The fix
-// is an exact 3D coverage predicate (orient3d of the eye, the pixel ray and each edge, with one symbolic
-// perturbation), not a tolerance. Such a row is printed and recorded as failing but does not fail the test;
-// when it starts passing, the test fails so that the mark is removed.
-inline const char *knownDefect(const std::string &caseName) {
-    static const char *const kCases[] = {"6-split point persp axis -x",
-                                         "6-split cell persp axis -z", "6-split cell persp axis -x",
-                                         "6-split renumbered persp axis -z"};
-    for (const char *c : kCases)
-        if (caseName == c) return "known defect (issue 7): ray in a face plane of the 6-split lattice";
-    return nullptr;
-}
-
 // Asserts (non-fatally) error <= tolerance with the worst pixel in the message, and records the row.
 inline bool expectWithin(Row row) {
     row.pass = row.error.nonFinite == 0 && row.error.maxError <= row.tolerance && row.brokenChains == 0 &&
                row.misordered == 0;
-    if (const char *defect = knownDefect(row.caseName)) {
-        row.note = row.note.empty() ? defect : row.note + "; " + defect;
-        std::printf("%-44s vs %-12s %5dx%-5d max %.3g (tol %.3g) misordered %llu KNOWN DEFECT, %s\n",
-                    row.caseName.c_str(), row.comparedWith.c_str(), row.width, row.height, row.error.maxError,
-                    row.tolerance, (unsigned long long)row.misordered, row.pass ? "now passes" : "fails");
-        EXPECT_FALSE(row.pass) << row.caseName << " passes now: remove it from knownDefect()";
-        EXPECT_EQ(row.brokenChains, 0u) << row.caseName << ": rays with lost or doubled crossings";
-        EXPECT_EQ(row.error.nonFinite, 0) << row.caseName << ": NaN or infinite pixel values";
-        recordRow(row);
-        return row.pass;
-    }
     EXPECT_EQ(row.error.nonFinite, 0) << row.caseName << ": NaN or infinite pixel values";
     EXPECT_LE(row.error.maxError, row.tolerance)
         << row.caseName << " against " << row.comparedWith << ": worst pixel (" << row.error.worstI << ", "

@@ -13,15 +13,11 @@ static_assert(std::is_trivially_copyable<RenderTriangle>::value, "triangles trav
 
 namespace {
 
-PixelBox unite(const PixelBox &a, const PixelBox &b) {
-    return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
-}
-
-// Pixel centres i + 0.5 in [lo, hi], widened by `margin`, clamped to [0, n): [first, last] (first > last if none).
-void centres(double lo, double hi, double margin, int n, int &first, int &last) {
+// Pixel centres i + 0.5 in [lo, hi], clamped to [0, n): [first, last] (first > last if none).
+void centres(double lo, double hi, int n, int &first, int &last) {
     // Clamp in double before converting: clipped vertices may project ~1e9 image widths away.
-    const double a = std::max(std::ceil(lo - 0.5) - margin, 0.0);
-    const double b = std::min(std::floor(hi - 0.5) + margin, double(n - 1));
+    const double a = std::max(std::ceil(lo - 0.5), 0.0);
+    const double b = std::min(std::floor(hi - 0.5), double(n - 1));
     if (!(a <= b)) {
         first = 1;
         last = 0;
@@ -34,36 +30,20 @@ void centres(double lo, double hi, double margin, int n, int &first, int &last) 
 } // namespace
 
 bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes) {
-    ScreenTriangle st[2];
-    const int n = setup.setup(tri, st);
-    bool any = false;
-    for (int k = 0; k < n; ++k) {
-        if (st[k].orientation == 0) continue; // covers nothing
-        const double xMin = std::min({st[k].x[0], st[k].x[1], st[k].x[2]});
-        const double xMax = std::max({st[k].x[0], st[k].x[1], st[k].x[2]});
-        const double yMin = std::min({st[k].y[0], st[k].y[1], st[k].y[2]});
-        const double yMax = std::max({st[k].y[0], st[k].y[1], st[k].y[2]});
-        // A covered centre i + 0.5 lies in [xMin, xMax] (coverage is exact on these very coordinates); the
-        // extra pixel each side is the margin of the lead's replication rule.
-        FaceBoxes b;
-        centres(xMin, xMax, 1.0, width, b.route.x0, b.route.x1);
-        b.route.y0 = std::max(st[k].rowBegin, 0);
-        b.route.y1 = std::min(st[k].rowEnd - 1, height - 1);
-        if (b.route.x0 > b.route.x1 || b.route.y0 > b.route.y1) continue;
-        centres(xMin, xMax, 0.0, width, b.estimate.x0, b.estimate.x1);
-        centres(yMin, yMax, 0.0, height, b.estimate.y0, b.estimate.y1);
-        // No centre inside: the nearest pixel of the routing box (its middle).
-        if (b.estimate.x0 > b.estimate.x1) b.estimate.x0 = b.estimate.x1 = (b.route.x0 + b.route.x1) / 2;
-        if (b.estimate.y0 > b.estimate.y1) b.estimate.y0 = b.estimate.y1 = (b.route.y0 + b.route.y1) / 2;
-        if (!any) {
-            boxes = b;
-            any = true;
-        } else {
-            boxes.route = unite(boxes.route, b.route);
-            boxes.estimate = unite(boxes.estimate, b.estimate);
-        }
-    }
-    return any;
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return false;
+    // The renderer's own candidate pixels (coverage is exact inside them and empty outside), so a rank
+    // holds every face that can cover a centre of its region; they include one pixel of margin.
+    FaceBoxes b;
+    b.route = {st.colBegin, st.rowBegin, st.colEnd - 1, st.rowEnd - 1};
+    if (b.route.x0 > b.route.x1 || b.route.y0 > b.route.y1) return false;
+    centres(st.xMin, st.xMax, width, b.estimate.x0, b.estimate.x1);
+    centres(st.yMin, st.yMax, height, b.estimate.y0, b.estimate.y1);
+    // No centre inside: the nearest pixel of the routing box (its middle).
+    if (b.estimate.x0 > b.estimate.x1) b.estimate.x0 = b.estimate.x1 = (b.route.x0 + b.route.x1) / 2;
+    if (b.estimate.y0 > b.estimate.y1) b.estimate.y0 = b.estimate.y1 = (b.route.y0 + b.route.y1) / 2;
+    boxes = b;
+    return true;
 }
 
 bool screenBox(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, PixelBox &box) {

@@ -20,17 +20,14 @@ namespace {
 // A span of one screen triangle on the current scanline, with its linear forms evaluated at the row's v
 // (what remains is linear in u).
 struct Span {
-    // Edge functions of the projected triangle on this row: w_k(px) = edgeRow[k] + edgePerX[k] * (px - edgeX[k]).
-    // Each is evaluated from its own edge's origin, so for a covered pixel every w_k >= 0 up to rounding and
-    // the crossing's depth and scalar are convex combinations of the vertex values, even for a face seen
-    // nearly edge-on (expanding them into one linear form per span loses that: its denominator cancels).
-    double edgeRow[3], edgePerX[3], edgeX[3];
-    double tWeight[3], norm[3];
+    // Edge functions of the triangle on this row (ScreenTriangle::edge): w_k(px) = edgeRow[k] + edgePerX[k] * px,
+    // the unnormalised barycentric weight of vertex k, evaluated from the same fixed origin for every pixel;
+    // clamped at 0, they make the crossing's depth a convex combination of the vertex depths, even for a
+    // face seen nearly edge-on.
+    double edgeRow[3], edgePerX[3], depth[3];
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
-    // From the face's plane (ScreenTriangle): s = sB + sBu u + t (sT + sTu u) for every face, and for
-    // near-clipped faces (plane) t = (tN + tNu u) / (tD + tDu u).
-    bool plane;
-    double tN, tNu, tD, tDu, sB, sBu, sT, sTu, tLo, tHi;
+    // The face's field along the ray (ScreenTriangle): s = sB + sBu u + t (sT + sTu u).
+    double sB, sBu, sT, sTu;
     double cellFrom, cellTo;
     uint64_t chainStep;       // tetHash(toTet) - tetHash(fromTet), for the chain check
     int32_t fromTet, toTet;
@@ -71,8 +68,7 @@ constexpr double kTieTolerance = 1e-9;
 // Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties
 // (a ray through a shared edge or vertex) are then walked in the order a slightly shifted ray would see.
 // Only reorders inside tie groups; a consistent sorted list is left unchanged.
-void repairTies(std::vector<Crossing> &z, const std::vector<Span> &spans) {
-    const size_t m = z.size();
+void repairTies(Crossing *z, size_t m, const std::vector<Span> &spans) {
     size_t k = 0;
     while (k < m) {
         size_t end = k + 1;
@@ -95,7 +91,7 @@ void repairTies(std::vector<Crossing> &z, const std::vector<Span> &spans) {
                     if (!entered) pick = b;
                 }
                 if (pick == end) break; // no continuation: leave the rest of the group sorted
-                std::rotate(z.begin() + long(a), z.begin() + long(pick), z.begin() + long(pick) + 1);
+                std::rotate(z + a, z + pick, z + pick + 1);
                 cur = spans[z[a].span].toTet;
                 known = true;
             }
@@ -153,25 +149,19 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     if (region.empty()) return stats;
     const int rows = region.y1 - region.y0;
 
-    // Projection, view culling and y-buckets: a screen triangle enters the bucket of its first row in the
-    // region if its rows and columns can hold a pixel centre of the region. Column test: a covered centre
-    // i + 0.5 lies within the projected x extent; one pixel of margin covers the perturbed rule at the ends.
+    // Set-up, view culling and y-buckets: a screen triangle enters the bucket of its first row in the
+    // region if its candidate rows and columns meet the region.
     Buckets b;
     b.region = region;
     b.screen.reserve(triangles.size());
     b.bucketStart.assign(size_t(rows) + 1, 0);
     {
-        const double left = region.x0 - 0.5, right = region.x1 + 0.5;
-        ScreenTriangle st[2];
+        ScreenTriangle st;
         for (const RenderTriangle &tri : triangles) {
-            const int n = setup_.setup(tri, st);
-            for (int k = 0; k < n; ++k) {
-                if (st[k].rowEnd <= region.y0 || st[k].rowBegin >= region.y1) continue;
-                const double xMin = std::min({st[k].x[0], st[k].x[1], st[k].x[2]});
-                const double xMax = std::max({st[k].x[0], st[k].x[1], st[k].x[2]});
-                if (!(xMax >= left && xMin <= right)) continue; // also drops NaN extents
-                b.screen.push_back(st[k]);
-            }
+            if (!setup_.setup(tri, st)) continue;
+            if (st.rowEnd <= region.y0 || st.rowBegin >= region.y1) continue;
+            if (st.colEnd <= region.x0 || st.colBegin >= region.x1) continue;
+            b.screen.push_back(st);
         }
         for (const ScreenTriangle &st2 : b.screen) ++b.bucketStart[size_t(std::max(st2.rowBegin, region.y0) - region.y0)];
     }
@@ -256,6 +246,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
     const int cols = region.x1 - region.x0;
     const double orthographic = camera_.orthographic();
     const double terminateBelow = options_.terminationTransmittance;
+    const double nearDepth = setup_.nearDepth();
     RenderStats &stats = strip.stats;
     std::vector<uint32_t> &active = strip.active;
     std::vector<Span> spans;
@@ -285,20 +276,13 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
             Span sp;
             for (int k = 0; k < 3; ++k) {
-                // Edge from vertex a to vertex c, opposite vertex k: orient2d(a, c, p) as a function of px.
-                const int a = (k + 1) % 3, c = (k + 2) % 3;
-                sp.edgeRow[k] = (st.x[c] - st.x[a]) * (py - st.y[a]);
-                sp.edgePerX[k] = -(st.y[c] - st.y[a]);
-                sp.edgeX[k] = st.x[a];
-                sp.tWeight[k] = st.tWeight[k];
-                sp.norm[k] = st.norm[k];
+                const EdgeFunction &e = st.edge[k];
+                sp.edgeRow[k] = e.a + e.c * py; // as ScreenTriangle::covers evaluates it
+                sp.edgePerX[k] = e.b;
+                sp.depth[k] = st.depth[k];
             }
-            sp.plane = st.nearClipped;
-            sp.tN = st.tNum.c + st.tNum.cv * v, sp.tNu = st.tNum.cu;
-            sp.tD = st.tDen.c + st.tDen.cv * v, sp.tDu = st.tDen.cu;
             sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
             sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
-            sp.tLo = st.tLo, sp.tHi = st.tHi;
             sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             sp.fromPerU = st.fromSlope.cu;
             sp.cellFrom = st.cellFrom;
@@ -354,18 +338,17 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             const double px = i + 0.5;
             for (Crossing &c : zlist) {
                 const Span &sp = spans[c.span];
-                if (sp.plane) {
-                    const double t = (sp.tN + sp.tNu * u) / (sp.tD + sp.tDu * u);
-                    c.t = t >= sp.tLo ? (t <= sp.tHi ? t : sp.tHi) : sp.tLo; // also maps NaN to tLo
-                    c.s = sp.sB + sp.sBu * u + c.t * (sp.sT + sp.sTu * u);
-                    continue;
-                }
                 double w[3];
-                for (int k = 0; k < 3; ++k) w[k] = sp.edgeRow[k] + sp.edgePerX[k] * (px - sp.edgeX[k]);
-                const double inv = 1.0 / (w[0] * sp.norm[0] + w[1] * sp.norm[1] + w[2] * sp.norm[2]);
-                const double t = (w[0] * sp.tWeight[0] + w[1] * sp.tWeight[1] + w[2] * sp.tWeight[2]) * inv;
-                c.t = t > 0 ? t : 0.0; // crossings at the eye (or rounding below it) start the ray
-                c.s = sp.sB + sp.sBu * u + c.t * (sp.sT + sp.sTu * u);
+                for (int k = 0; k < 3; ++k) {
+                    const double wk = sp.edgeRow[k] + sp.edgePerX[k] * px;
+                    w[k] = wk > 0 ? wk : 0.0;
+                }
+                const double sum = w[0] + w[1] + w[2];
+                // All three within rounding of 0 (a sliver seen edge-on): any point of the face will do.
+                const double t = sum > 0 ? (w[0] * sp.depth[0] + w[1] * sp.depth[1] + w[2] * sp.depth[2]) / sum
+                                         : (sp.depth[0] + sp.depth[1] + sp.depth[2]) / 3;
+                c.t = t;
+                c.s = sp.sB + sp.sBu * u + t * (sp.sT + sp.sTu * u);
             }
             // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
             // order barely changes. Those starting here are sorted apart and merged when there are many (a
@@ -386,13 +369,18 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 std::sort(zlist.begin() + long(kept), zlist.end(), crossingBefore);
                 std::inplace_merge(zlist.begin(), zlist.begin() + long(kept), zlist.end(), crossingBefore);
             }
-            if (zlist.empty()) continue;
+            // Crossings nearer than the near plane (in front of the orthographic eye plane) are not seen: a
+            // prefix of the sorted list, so the rest of the chain stays whole.
+            size_t seen = 0;
+            while (seen < zlist.size() && zlist[seen].t < nearDepth) ++seen;
+            if (seen == zlist.size()) continue;
             ++stats.pixels;
 
             // Walk the crossings front to back, after tie repairs (done in place: the next pixel's insertion
             // sort restores the (t, face id) order, so what it starts from cannot change its result).
-            const size_t m = zlist.size();
-            repairTies(zlist, spans);
+            Crossing *z = zlist.data() + seen;
+            const size_t m = zlist.size() - seen;
+            repairTies(z, m, spans);
             double dirLength = 1.0;
             if (!orthographic) {
                 const double du = u * camera_.halfWidth(), dv = v * camera_.halfHeight();
@@ -404,49 +392,49 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             size_t boundaryCrossings = 0;
             uint64_t chainSum = 0;
             for (size_t k = 0; k < m; ++k) {
-                const Span &sp = spans[zlist[k].span];
+                const Span &sp = spans[z[k].span];
                 boundaryCrossings += sp.boundary ? 1 : 0;
                 chainSum += sp.chainStep;
             }
             bool inside = (boundaryCrossings & 1) != 0;
-            const int32_t start = inside ? spans[zlist[0].span].fromTet : kOutside;
+            const int32_t start = inside ? spans[z[0].span].fromTet : kOutside;
             // A consistent crossing set telescopes: sum of h(to) - h(from) = h(last) - h(start) = -h(start).
             if (chainSum + tetHash(start) != 0) {
                 ++stats.brokenChains;
             } else {
                 // The set is consistent; walked in order, each crossing must leave the tet the next enters.
-                bool ordered = spans[zlist[0].span].fromTet == start;
+                bool ordered = spans[z[0].span].fromTet == start;
                 for (size_t k = 0; ordered && k + 1 < m; ++k)
-                    ordered = spans[zlist[k].span].toTet == spans[zlist[k + 1].span].fromTet;
+                    ordered = spans[z[k].span].toTet == spans[z[k + 1].span].fromTet;
                 if (!ordered) ++stats.misordered; // a crossing at the wrong depth (docs/stress.md)
             }
-            const Span &first = spans[zlist[0].span];
+            const Span &first = spans[z[0].span];
             Rgba acc;
             if (inside) {
                 // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
-                const double t0 = zlist[0].t;
-                const double s0 = cellData_ ? first.cellFrom : zlist[0].s - t0 * (first.fromRow + first.fromPerU * u);
-                const double s1 = cellData_ ? first.cellFrom : zlist[0].s;
+                const double t0 = z[0].t;
+                const double s0 = cellData_ ? first.cellFrom : z[0].s - t0 * (first.fromRow + first.fromPerU * u);
+                const double s1 = cellData_ ? first.cellFrom : z[0].s;
                 integrator_.addSegment(s0, s1, t0 * dirLength, acc);
             }
             for (size_t k = 0; k + 1 < m; ++k) {
-                const Span &sp = spans[zlist[k].span];
+                const Span &sp = spans[z[k].span];
                 if (sp.boundary) inside = !inside;
                 if (!inside) continue; // a gap in a non-convex mesh contributes nothing
                 if (1.0 - acc.a < terminateBelow) {
                     // Early ray termination: what is left can add at most 1 - A per channel.
                     ++stats.terminated;
                     for (size_t rest = k; rest + 1 < m; ++rest) {
-                        if (rest > k && spans[zlist[rest].span].boundary) inside = !inside;
+                        if (rest > k && spans[z[rest].span].boundary) inside = !inside;
                         stats.segmentsSkipped += inside ? 1 : 0;
                     }
                     break;
                 }
-                const double len = std::max(zlist[k + 1].t - zlist[k].t, 0.0) * dirLength;
+                const double len = std::max(z[k + 1].t - z[k].t, 0.0) * dirLength;
                 if (cellData_)
                     integrator_.addSegment(sp.cellTo, sp.cellTo, len, acc);
                 else
-                    integrator_.addSegment(zlist[k].s, zlist[k + 1].s, len, acc);
+                    integrator_.addSegment(z[k].s, z[k + 1].s, len, acc);
             }
             float *out = row + size_t(i - originX) * 4;
             out[0] = float(acc.r);

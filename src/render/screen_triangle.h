@@ -1,15 +1,17 @@
-// ScreenTriangle: a face projected to the screen, with its exact coverage rule and the plane equations
-// that give, per pixel, the ray's depth and scalar at the crossing (paper, section 2: "the intersection
-// of the ray shot from the pixel and spans that cover that pixel").
+// ScreenTriangle: a face set up for one camera, with its exact coverage rule and the linear forms that
+// give, per pixel, the ray's depth and scalar at the crossing (paper, section 2: "the intersection of the
+// ray shot from the pixel and spans that cover that pixel").
 //
-// Coverage is decided on the projected vertex positions with exact orientation signs and the perturbed
-// (top-left) rule of exact_orient.h, so neighbouring faces, which share projected vertices bit for bit,
-// are watertight at edges and vertices. Depth and scalar are interpolated with the same projected
-// triangle's barycentric weights (perspective-correct), evaluated per pixel from the triangle's own
-// vertices, so a crossing always lies on its face even for faces seen nearly edge-on, and a pixel's
-// values do not depend on where a scanline or region starts.
+// Coverage is decided in 3D on the face's own vertices and the pixel's ray (pixel_rays.h): exact signs of
+// the three edge functions with the perturbed (top-left) rule, so neighbouring faces are watertight at
+// edges and vertices whatever the rounding of their projections, and a face whose plane contains a ray
+// does not cover it. Depth and scalar are interpolated with the same edge functions as barycentric weights
+// (perspective-correct: they are signed volumes with the ray), evaluated per pixel from fixed origins, so a
+// crossing always lies on its face even for faces seen nearly edge-on, and a pixel's values do not depend
+// on where a scanline or region starts.
 #pragma once
 
+#include "render/pixel_rays.h"
 #include "render/render_triangle.h"
 #include "scene/camera.h"
 
@@ -24,49 +26,54 @@ struct LinearForm {
 };
 
 struct ScreenTriangle {
-    double x[3], y[3];      // projected pixel coordinates (x right, y down; pixel centres at +0.5)
-    int orientation = 0;    // exact sign of orient2d(x, y); 0 covers nothing
-    int rowBegin = 0;       // candidate rows [rowBegin, rowEnd): every row whose centre line may be covered
-    int rowEnd = 0;
-    // Crossing depth from the pixel's 2D barycentric weights w_k (proportional to the edge functions, so they
-    // are consistent with the coverage rule and stay in [0, 1] for a covered pixel):
-    //   t = sum w_k tWeight[k] / sum w_k norm[k].
-    // Perspective: norm = 1/z_k, tWeight = 1 (perspective-correct; t = z because the ray direction has unit
-    // forward component). Orthographic: norm = 1, tWeight = z_k.
-    double tWeight[3], norm[3];
+    // Edge function k belongs to the edge opposite vertex k (from vertex k + 1 to k + 2), signed so that it
+    // is positive inside: its value at a covered pixel is the (unnormalised) barycentric weight of vertex k.
+    EdgeFunction edge[3];
+    double depth[3];        // depth of each vertex along the forward axis (the ray parameter of a crossing)
+    int orientation = 0;    // exact orientation sign (PixelRays::orientation); 0 covers nothing
+    // Candidate pixels: rows [rowBegin, rowEnd) and columns [colBegin, colEnd) around the projection of the
+    // face's part in front of the near plane (one pixel of margin); coverage is exact inside, nothing
+    // outside (what is cut off there lies nearer than the near plane, or behind the orthographic eye plane).
+    int rowBegin = 0, rowEnd = 0, colBegin = 0, colEnd = 0;
+    double xMin = 0, xMax = 0, yMin = 0, yMax = 0; // that projection's extent (pixel coordinates)
     LinearForm fromSlope;   // ds/dt inside the tet the ray comes from (extrapolation to the eye)
-    // The face's plane along the pixel ray (each a LinearForm in the pixel's u and v):
-    //   scalar at depth t on the ray:  s = sBase + t * sPerT  (the face's linear field, for every face: for a
-    //     face seen nearly edge-on, whose weights the rounding does not determine, the depth lands anywhere
-    //     along the face but the scalar is still the field on the ray at that depth);
-    //   depth of a triangle cut by the perspective near plane: t = tNum / tDen, clamped to [tLo, tHi] (its
-    //     clip points project up to ~1e9 image widths away, where screen-space weights lose their precision).
-    bool nearClipped = false;
-    LinearForm tNum, tDen, sBase, sPerT;
-    double tLo = 0, tHi = 0; // near-clipped: the depths of the clipped polygon, which bound tNum / tDen
+    // The face's linear field along the pixel ray, scalar at depth t: s = sBase + t * sPerT. For a face seen
+    // nearly edge-on, whose weights the rounding does not determine, the depth lands anywhere along the face
+    // but the scalar is still the field on the ray at that depth.
+    LinearForm sBase, sPerT;
     int32_t fromTet = kOutside, toTet = kOutside;
     double cellFrom = 0, cellTo = 0;
     uint32_t faceId = 0;
+    const RenderTriangle *source = nullptr; // the face's vertices, for the exact predicates
+    const PixelRays *rays = nullptr;
 
-    // Whether the pixel centre (px, py) is covered, by the exact perturbed rule.
+    // Whether the pixel centre (px, py) is covered, by the exact perturbed rule within the candidate pixels.
     bool covers(double px, double py) const;
     // The covered pixels [first, last] of row j within columns [colBegin, colEnd); false if none.
     bool rowSpan(int j, int colBegin, int colEnd, int &first, int &last) const;
+
+  private:
+    // Perturbed sign of edge k at (px, py) is positive: the double value when its bound decides, else exact.
+    bool insideEdge(int k, double value, double px, double py) const;
 };
 
-// Projects faces for one camera: clips at the near plane (a face crossing it yields up to two screen
-// triangles, a face behind the eye none) and sets up the linear forms.
+// Sets faces up for one camera. The ScreenTriangle refers to the RenderTriangle and to this object, which
+// must outlive it.
 class TriangleSetup {
   public:
     explicit TriangleSetup(const Camera &camera, double sceneRadius);
-    // Writes 0, 1 or 2 screen triangles to `out` and returns how many.
-    int setup(const RenderTriangle &tri, ScreenTriangle out[2]) const;
+    // False (leaving `out` unspecified) when the face cannot cover a pixel centre: seen edge-on, behind the
+    // near plane, or outside the image.
+    bool setup(const RenderTriangle &tri, ScreenTriangle &out) const;
+    const PixelRays &rays() const { return rays_; }
+    // Crossings nearer than this (ray parameter) are not seen: 1e-9 of the scene radius in perspective, the
+    // eye plane (0) in orthographic. The renderer drops them per ray, which keeps the rest of a chain whole.
+    double nearDepth() const { return nearDepth_; }
 
   private:
-    // Camera-space depth along forward, and the projection of a point (in front of the near plane).
-    double depth(Vec3 p) const { return dot(p - camera_.eye(), camera_.forward()); }
     void project(Vec3 p, double &px, double &py) const;
     const Camera &camera_;
+    PixelRays rays_;
     double nearDepth_; // the near plane's distance in front of the eye (0 for orthographic)
 };
 

@@ -1,0 +1,130 @@
+#include "render/pixel_rays.h"
+
+#include "render/exact_expansion.h"
+
+#include <array>
+#include <cmath>
+
+namespace tetscan {
+
+namespace {
+
+// Rounding bound of an edge function or orientation evaluated in double, relative to its permanent M (the
+// same expression with every term replaced by its absolute value). Along the longest chain: a coordinate
+// difference, the cross product (two rounded factors, a product, a difference), a dot product (a product
+// and two sums), assembling a = F - R + U and b = R (2 / W) (two operations), then the evaluation
+// (a + c py) + b px (two products, two sums): each rounding adds at most u = 2^-53 times M to first order,
+// 14u in all; 24u covers the second-order terms and the rounding of M itself. No overflow is possible for
+// the coordinates the mesh reader accepts.
+constexpr double kUnitRoundoff = 1.1102230246251565e-16;
+constexpr double kEdgeRounding = 24 * kUnitRoundoff;
+
+Vec3 absolute(Vec3 v) { return {std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}; }
+
+// The permanent of a cross product: |p_y q_z| + |p_z q_y|, ... (an upper bound on each component's size).
+Vec3 crossPermanent(Vec3 p, Vec3 q) {
+    const Vec3 a = absolute(p), b = absolute(q);
+    return {a.y * b.z + a.z * b.y, a.z * b.x + a.x * b.z, a.x * b.y + a.y * b.x};
+}
+
+template <int N>
+using ExactVec = std::array<Expansion<N>, 3>;
+
+ExactVec<2> exactDifference(Vec3 a, Vec3 b) {
+    return {exactDiff(a.x, b.x), exactDiff(a.y, b.y), exactDiff(a.z, b.z)};
+}
+ExactVec<1> exactVec(Vec3 a) { return {exactValue(a.x), exactValue(a.y), exactValue(a.z)}; }
+
+template <int N, int M>
+ExactVec<4 * N * M> cross(const ExactVec<N> &p, const ExactVec<M> &q) {
+    return {p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]};
+}
+
+template <int N, int M>
+Expansion<6 * N * M> dot(const ExactVec<N> &p, const ExactVec<M> &q) {
+    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+}
+
+// Exact perturbed sign of W H E = W H F + (2 px - W) H R + (H - 2 py) W U at (px + e, py + e^2): the
+// scaling by W H > 0 makes every factor an exact double (2 px is an integer, W and H at most 65536).
+template <int A, int B, int C>
+int perturbedSign(const Expansion<A> &f, const Expansion<B> &r, const Expansion<C> &u, double px, double py,
+                  double width, double height) {
+    const int s = sign(scale(f, width * height) + scale(r, (2 * px - width) * height) + scale(u, (height - 2 * py) * width));
+    if (s != 0) return s;
+    // d/dpx = 2 H R, d/dpy = -2 W U.
+    const int sr = sign(r);
+    return sr != 0 ? sr : -sign(u);
+}
+
+} // namespace
+
+PixelRays::PixelRays(const Camera &camera)
+    : orthographic_(camera.orthographic()), eye_(camera.eye()), forward_(camera.forward()),
+      ru_(camera.right() * camera.halfWidth()), rv_(camera.up() * camera.halfHeight()), width_(camera.width()),
+      height_(camera.height()) {}
+
+// Perspective: det[a - eye, b - eye, fw + u ru + v rv] = n . fw + u n . ru + v n . rv, n = (a - eye) x (b - eye).
+// Orthographic: det[a - o, b - a, fw] = (a - o) . m, m = (b - a) x fw, o = eye + u ru + v rv:
+//   (a - eye) . m - u ru . m - v rv . m.
+PixelRays::Parts PixelRays::parts(Vec3 a, Vec3 b) const {
+    Parts p;
+    if (!orthographic_) {
+        const Vec3 d1 = a - eye_, d2 = b - eye_;
+        const Vec3 n = cross(d1, d2), np = crossPermanent(d1, d2);
+        p.f = dot(n, forward_), p.r = dot(n, ru_), p.u = dot(n, rv_);
+        p.pf = dot(np, absolute(forward_)), p.pr = dot(np, absolute(ru_)), p.pu = dot(np, absolute(rv_));
+    } else {
+        const Vec3 q = b - a, d = a - eye_;
+        const Vec3 m = cross(q, forward_), mp = crossPermanent(q, forward_);
+        p.f = dot(d, m), p.r = -dot(ru_, m), p.u = -dot(rv_, m);
+        p.pf = dot(absolute(d), mp), p.pr = dot(absolute(ru_), mp), p.pu = dot(absolute(rv_), mp);
+    }
+    return p;
+}
+
+EdgeFunction PixelRays::edge(Vec3 a, Vec3 b) const {
+    // E = F + (2 px / W - 1) R + (1 - 2 py / H) U = (F - R + U) + px (2 R / W) + py (-2 U / H).
+    const Parts p = parts(a, b);
+    EdgeFunction e;
+    e.a = p.f - p.r + p.u;
+    e.b = p.r * (2.0 / width_);
+    e.c = -p.u * (2.0 / height_);
+    e.boundA = kEdgeRounding * (p.pf + p.pr + p.pu);
+    e.boundB = kEdgeRounding * p.pr * (2.0 / width_);
+    e.boundC = kEdgeRounding * p.pu * (2.0 / height_);
+    return e;
+}
+
+int PixelRays::perturbedEdgeSign(Vec3 a, Vec3 b, double px, double py) const {
+    const ExactVec<1> fw = exactVec(forward_), ru = exactVec(ru_), rv = exactVec(rv_);
+    if (!orthographic_) {
+        const ExactVec<16> n = cross(exactDifference(a, eye_), exactDifference(b, eye_));
+        return perturbedSign(dot(n, fw), dot(n, ru), dot(n, rv), px, py, width_, height_);
+    }
+    const ExactVec<8> m = cross(exactDifference(b, a), fw);
+    return perturbedSign(dot(exactDifference(a, eye_), m), -dot(ru, m), -dot(rv, m), px, py, width_, height_);
+}
+
+int PixelRays::orientation(Vec3 a, Vec3 b, Vec3 c) const {
+    // Filter in double (the same bound as the edge functions), exact when it cannot decide.
+    double value, bound;
+    if (!orthographic_) {
+        const Vec3 p = a - eye_, q = b - eye_, r = c - eye_;
+        value = dot(cross(p, q), r);
+        bound = kEdgeRounding * dot(crossPermanent(p, q), absolute(r));
+    } else {
+        const Vec3 q = b - a, r = a - c;
+        value = dot(r, cross(q, forward_));
+        bound = kEdgeRounding * dot(absolute(r), crossPermanent(q, forward_));
+    }
+    if (value > bound) return 1;
+    if (value < -bound) return -1;
+    if (!orthographic_) {
+        const ExactVec<16> n = cross(exactDifference(a, eye_), exactDifference(b, eye_));
+        return sign(dot(n, exactDifference(c, eye_)));
+    }
+    return sign(dot(exactDifference(a, c), cross(exactDifference(b, a), exactVec(forward_))));
+}
+
+} // namespace tetscan

@@ -1,0 +1,211 @@
+// The exact 3D coverage predicates (src/render/pixel_rays.h) and the expansion arithmetic under them,
+// checked against an independent exact reference: CGAL's arbitrary-precision rationals, with the pixel
+// rays built from their definition (u = 2 px / W - 1, v = 1 - 2 py / H on the camera's double basis) and
+// the perturbation (px + e, py + e^2) applied as derivatives. Inputs are drawn on coarse lattices and
+// along axis and diagonal views, where exact ties (rays through edges, vertices and face planes) are
+// common, and with wide exponents, where plain double arithmetic fails.
+#include "property_support.h"
+#include "render/exact_expansion.h"
+#include "render/pixel_rays.h"
+#include "render/screen_triangle.h"
+#include "scene/camera.h"
+
+#include <CGAL/Exact_rational.h>
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+
+#include <cmath>
+
+namespace tetscan {
+namespace {
+
+using Q = CGAL::Exact_rational;
+
+struct QVec {
+    Q x, y, z;
+};
+QVec q(Vec3 v) { return {Q(v.x), Q(v.y), Q(v.z)}; }
+QVec operator-(const QVec &a, const QVec &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+QVec operator+(const QVec &a, const QVec &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+QVec operator*(const QVec &a, const Q &s) { return {a.x * s, a.y * s, a.z * s}; }
+Q det(const QVec &a, const QVec &b, const QVec &c) {
+    return a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
+}
+int sgn(const Q &v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
+
+// The edge function E_ab(px, py) = det[a - o, b - o, d] of the exact pixel ray, from its definition.
+Q referenceEdge(const Camera &cam, Vec3 a, Vec3 b, Q px, Q py) {
+    const Q u = Q(2) * px / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * py / Q(cam.height());
+    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
+    const QVec eye = q(cam.eye());
+    QVec o, d;
+    if (cam.orthographic()) {
+        o = eye + ru * u + rv * v;
+        d = fw;
+    } else {
+        o = eye;
+        d = fw + ru * u + rv * v;
+    }
+    return det(q(a) - o, q(b) - o, d);
+}
+
+// Sign at (px + e, py + e^2): the value, else its slope in px, else in py (E is linear in both).
+int referencePerturbedSign(const Camera &cam, Vec3 a, Vec3 b, double px, double py) {
+    const Q at = referenceEdge(cam, a, b, Q(px), Q(py));
+    if (sgn(at) != 0) return sgn(at);
+    const Q perX = referenceEdge(cam, a, b, Q(px) + Q(1), Q(py)) - at;
+    if (sgn(perX) != 0) return sgn(perX);
+    return sgn(referenceEdge(cam, a, b, Q(px), Q(py) + Q(1)) - at);
+}
+
+// The orientation: E_ab at the ray through c (perspective: det[a - eye, b - eye, c - eye]; orthographic:
+// det[a - c, b - a, fw]).
+int referenceOrientation(const Camera &cam, Vec3 a, Vec3 b, Vec3 c) {
+    if (cam.orthographic()) return sgn(det(q(a) - q(c), q(b) - q(a), q(cam.forward())));
+    const QVec eye = q(cam.eye());
+    return sgn(det(q(a) - eye, q(b) - eye, q(c) - eye));
+}
+
+// Views whose rays run along lattice lines and planes: axes, face and main diagonals, eyes on lattice
+// points, odd sizes (the centre ray is exactly the forward axis), both projections.
+Camera drawCamera() {
+    const auto dir = *rc::gen::element(Vec3{0, 0, -1}, Vec3{-1, 0, 0}, Vec3{1, 1, 0}, Vec3{1, 1, 1}, Vec3{-1, 1, 1},
+                                       Vec3{0.5, -0.25, 1});
+    const Vec3 eye{double(*rc::gen::inRange(-3, 4)), double(*rc::gen::inRange(-3, 4)), double(*rc::gen::inRange(-3, 4))};
+    const Vec3 up = std::fabs(dir.y) == 0 && std::fabs(dir.x) == 0 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+    const int w = 2 * *rc::gen::inRange(0, 12) + 1, h = 2 * *rc::gen::inRange(0, 12) + 1;
+    const bool ortho = *rc::gen::arbitrary<bool>();
+    const ViewSpec view = ortho ? orthographicView(eye - dir * 6, eye, up, double(*rc::gen::inRange(2, 9)))
+                                : perspectiveView(eye - dir * 6, eye, up, *rc::gen::element(30.0, 45.0, 90.0));
+    return Camera(view, w, h);
+}
+
+// Lattice points (halves), where rays through vertices, edges and face planes are exact ties.
+Vec3 drawLatticePoint() {
+    auto c = [] { return *rc::gen::inRange(-8, 9) / 2.0; };
+    return {c(), c(), c()};
+}
+
+TETSCAN_PROP(PixelRays, PerturbedEdgeSignIsExact, 400) {
+    const Camera cam = drawCamera();
+    const PixelRays rays(cam);
+    const Vec3 a = drawLatticePoint(), b = drawLatticePoint();
+    const double px = *rc::gen::inRange(0, cam.width()) + 0.5, py = *rc::gen::inRange(0, cam.height()) + 0.5;
+    const int expected = referencePerturbedSign(cam, a, b, px, py);
+    RC_ASSERT(rays.perturbedEdgeSign(a, b, px, py) == expected);
+    // Antisymmetric, so a shared edge is watertight.
+    RC_ASSERT(rays.perturbedEdgeSign(b, a, px, py) == -expected);
+    RC_CLASSIFY(sgn(referenceEdge(cam, a, b, Q(px), Q(py))) == 0, "exact tie");
+}
+
+// The second-order tie: the pixel ray lies in the plane of an edge that is horizontal in the image (an edge
+// in the centre row's plane y = eye.y of a view down -z), so the value and its x slope vanish and the y
+// perturbation decides.
+TETSCAN_PROP(PixelRays, HorizontalEdgeTiesFollowTheYPerturbation, 200) {
+    const Vec3 eye{double(*rc::gen::inRange(-3, 4)), double(*rc::gen::inRange(-3, 4)), 6};
+    const bool ortho = *rc::gen::arbitrary<bool>();
+    const int w = 2 * *rc::gen::inRange(0, 12) + 1, h = 2 * *rc::gen::inRange(0, 12) + 1;
+    const Vec3 target = eye - Vec3{0, 0, 6};
+    const Camera cam(ortho ? orthographicView(eye, target, {0, 1, 0}, 4) : perspectiveView(eye, target, {0, 1, 0}, 45), w, h);
+    const PixelRays rays(cam);
+    auto inPlane = [&] { return Vec3{*rc::gen::inRange(-8, 9) / 2.0, eye.y, *rc::gen::inRange(-8, 5) / 2.0}; };
+    const Vec3 a = inPlane(), b = inPlane();
+    const double px = *rc::gen::inRange(0, w) + 0.5, py = h / 2.0;
+    const int expected = referencePerturbedSign(cam, a, b, px, py);
+    RC_ASSERT(rays.perturbedEdgeSign(a, b, px, py) == expected);
+    RC_CLASSIFY(expected != 0, "decided by the y perturbation");
+}
+
+TETSCAN_PROP(PixelRays, OrientationIsExact, 400) {
+    const Camera cam = drawCamera();
+    const PixelRays rays(cam);
+    const Vec3 a = drawLatticePoint(), b = drawLatticePoint(), c = drawLatticePoint();
+    const int expected = referenceOrientation(cam, a, b, c);
+    RC_ASSERT(rays.orientation(a, b, c) == expected);
+    RC_CLASSIFY(expected == 0, "edge-on");
+}
+
+// The double edge function stays within its stated bound of the exact value, at the inputs where its
+// arithmetic cancels most: points far from the origin, tiny edges, and pixel centres near the edge line.
+TETSCAN_PROP(PixelRays, EdgeFunctionRoundingStaysWithinItsBound, 600) {
+    const Camera cam = drawCamera();
+    const PixelRays rays(cam);
+    const double offset = *rc::gen::element(0.0, 1e3, 1e6, 1e9);
+    const double size = *rc::gen::element(1.0, 1e-4, 1e-8);
+    auto jitter = [&] { return *rc::gen::inRange(-1000, 1001) * 1e-3 * size; };
+    const Vec3 shift{offset, -offset, offset};
+    const Vec3 a = cam.eye() + cam.forward() * 5.0 + shift + Vec3{jitter(), jitter(), jitter()};
+    const Vec3 b = a + Vec3{jitter(), jitter(), jitter()};
+    const double px = *rc::gen::inRange(0, cam.width()) + 0.5, py = *rc::gen::inRange(0, cam.height()) + 0.5;
+    const EdgeFunction e = rays.edge(a, b);
+    const double value = (e.a + e.c * py) + e.b * px;
+    const double bound = e.boundA + e.boundB * px + e.boundC * py;
+    // The double value approximates E scaled to u, v (E = F + u R + v U), the reference's own definition.
+    const Q exact = referenceEdge(cam, a, b, Q(px), Q(py));
+    const Q error = Q(value) - exact;
+    RC_ASSERT(error <= Q(bound) && -error <= Q(bound));
+    // A decided sign is the exact sign.
+    if (std::fabs(value) > bound) RC_ASSERT(sgn(exact) == (value > 0 ? 1 : -1));
+}
+
+// Expansion arithmetic: sums of products of doubles with wide exponents, where double arithmetic loses
+// everything, have the sign of the exact rational value.
+TETSCAN_PROP(ExactExpansion, SignOfSumsOfProductsIsExact, 2000) {
+    auto draw = [] {
+        const double mantissa = *rc::gen::inRange(-(1 << 20), (1 << 20) + 1) / double(1 << 20);
+        return std::ldexp(mantissa, *rc::gen::inRange(-60, 61));
+    };
+    const double a = draw(), b = draw(), c = draw(), d = draw(), e = draw(), f = draw();
+    // a b - c d + e f, with c d sometimes equal to a b exactly (total cancellation).
+    const bool cancel = *rc::gen::arbitrary<bool>();
+    const double c2 = cancel ? a : c, d2 = cancel ? b : d;
+    const Expansion<12> value = exactDiff(a, 0) * exactValue(b) - exactValue(c2) * exactDiff(d2, 0) +
+                                scale(exactDiff(e, 0), f);
+    const Q expected = Q(a) * Q(b) - Q(c2) * Q(d2) + Q(e) * Q(f);
+    RC_ASSERT(sign(value) == sgn(expected));
+    // Products of two-term expansions (differences of doubles) are exact too.
+    const Expansion<8> product = exactDiff(a, c) * exactDiff(e, d);
+    RC_ASSERT(sign(product - exactValue(0)) == sgn((Q(a) - Q(c)) * (Q(e) - Q(d))));
+}
+
+// Issue 7's defect class, at the level of one face: a face whose plane contains the eye is seen exactly
+// edge-on and covers nothing, though its rounded projection is a sliver over a pixel centre.
+TEST(ScreenTriangleSetup, FaceInAPlaneThroughTheEyeCoversNothing) {
+    // Eye at (2, 2, 10) looking down -z; the face lies in the plane x = y, which contains the eye.
+    const Camera cam(perspectiveView({2, 2, 10}, {2, 2, 2}, {0, 1, 0}, 40), 41, 41);
+    const TriangleSetup setup(cam, 4.0);
+    RenderTriangle tri{};
+    tri.p[0] = {1, 1, 0};
+    tri.p[1] = {1, 1, 1};
+    tri.p[2] = {3, 3, 1};
+    tri.tetAbove = 0;
+    tri.tetBelow = kOutside;
+    ScreenTriangle st;
+    EXPECT_FALSE(setup.setup(tri, st));
+    EXPECT_EQ(setup.rays().orientation(tri.p[0], tri.p[1], tri.p[2]), 0);
+    // Moved off the plane by one ulp-sized step in x, it is a real (thin) face and covers the diagonal
+    // pixels its projection crosses.
+    tri.p[2].x = std::nextafter(3.0, 4.0);
+    ASSERT_TRUE(setup.setup(tri, st));
+    EXPECT_NE(st.orientation, 0);
+}
+
+// The centre ray of an odd-sized image is exactly the forward axis: a ray along a lattice edge through the
+// eye stays on the edge, so the faces around the edge (their planes contain the eye) are all edge-on, and
+// which side the ray takes is the perturbation's choice, the same for every face.
+TEST(ScreenTriangleSetup, CentreRayOfAnOddImageIsTheForwardAxis) {
+    const Camera cam(perspectiveView({-5, -5, -5}, {2, 2, 2}, {0, 1, 0}, 40), 41, 41);
+    const PixelRays rays(cam);
+    // The edge (0, 0, 0) - (1, 1, 1) lies on the centre ray's line: its edge function vanishes identically.
+    EXPECT_EQ(rays.perturbedEdgeSign({0, 0, 0}, {1, 1, 1}, 20.5, 20.5), 0);
+    EXPECT_EQ(rays.perturbedEdgeSign({0, 0, 0}, {1, 1, 1}, 3.5, 20.5), 0);
+    // An edge from that line to (1, 0, 0): the centre ray passes through its first vertex exactly, so the
+    // value is 0 and the perturbation decides, antisymmetrically.
+    const int s = rays.perturbedEdgeSign({0, 0, 0}, {1, 0, 0}, 20.5, 20.5);
+    EXPECT_NE(s, 0);
+    EXPECT_EQ(rays.perturbedEdgeSign({1, 0, 0}, {0, 0, 0}, 20.5, 20.5), -s);
+    EXPECT_EQ(referenceEdge(cam, {0, 0, 0}, {1, 0, 0}, Q(20.5), Q(20.5)), Q(0));
+}
+
+} // namespace
+} // namespace tetscan
