@@ -5,11 +5,7 @@
 
 namespace tetscan {
 
-bool ScreenTriangle::insideEdge(int k, double value, double px, double py) const {
-    const EdgeFunction &e = edge[k];
-    const double bound = e.boundA + e.boundB * std::fabs(px) + e.boundC * std::fabs(py);
-    if (value > bound) return true;
-    if (value < -bound) return false;
+bool ScreenTriangle::exactInsideEdge(int k, double px, double py) const {
     const Vec3 *p = source->p;
     return rays->perturbedEdgeSign(p[(k + 1) % 3], p[(k + 2) % 3], px, py) == orientation;
 }
@@ -39,6 +35,33 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
             const double px = i + 0.5;
             return insideEdge(k, row + e.b * px, px, py);
         };
+        // Fast path: b's sign is certain, so the inside half-line is known (right of x_e iff b > 0), and the
+        // boundary column is the one next to x_e unless the filtered exact test at it says otherwise.
+        if (std::fabs(e.b) > e.boundB) {
+            const double guess = std::ceil(-row / e.b - 0.5); // first centre at or right of x_e
+            if (e.b > 0) {
+                // Inside for i >= the boundary column.
+                if (guess <= lo) {
+                    if (inside(lo)) continue;
+                } else if (guess > hi) {
+                    if (!inside(hi)) return false;
+                } else if (inside(int(guess)) && !inside(int(guess) - 1)) {
+                    lo = int(guess);
+                    continue;
+                }
+            } else {
+                // Inside for i < the boundary column.
+                if (guess > hi) {
+                    if (inside(hi)) continue;
+                } else if (guess <= lo) {
+                    if (!inside(lo)) return false;
+                } else if (inside(int(guess) - 1) && !inside(int(guess))) {
+                    hi = int(guess) - 1;
+                    continue;
+                }
+            }
+        }
+        // General case: the sides at both ends, then the boundary between them by bisection (x_e first).
         const bool inLo = inside(lo);
         if (lo == hi) {
             if (!inLo) return false;

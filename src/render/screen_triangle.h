@@ -54,7 +54,14 @@ struct ScreenTriangle {
 
   private:
     // Perturbed sign of edge k at (px, py) is positive: the double value when its bound decides, else exact.
-    bool insideEdge(int k, double value, double px, double py) const;
+    bool insideEdge(int k, double value, double px, double py) const {
+        const EdgeFunction &e = edge[k];
+        const double bound = e.boundA + e.boundB * (px < 0 ? -px : px) + e.boundC * (py < 0 ? -py : py);
+        if (value > bound) return true;
+        if (value < -bound) return false;
+        return exactInsideEdge(k, px, py);
+    }
+    bool exactInsideEdge(int k, double px, double py) const;
 };
 
 // Sets faces up for one camera. The ScreenTriangle refers to the RenderTriangle and to this object, which
