@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -427,6 +428,52 @@ TEST(Integrator, FactoryKnowsTheNamesAndRejectsOthers) {
 // so 16 ulps of the result (16 * 2^-53 = 1.8e-15 relative) covers the rounding with margin.
 constexpr double kHelperRounding = 16 * 0x1p-53;
 
+TEST(TransferFunctionTable, PieceIndexIsTheUpperBoundOfTheBoundaries) {
+    // The look-up (a count of the boundaries up to 8 of them, a grid above) must give exactly
+    // std::upper_bound's index: at every boundary and its neighbours,
+    // at the grid's cell edges, far outside, at +-inf and NaN, on random maps with steps and clamp
+    // crossings, on a single-point map, and on a map whose points are a few ulps apart.
+    std::mt19937_64 rng(20261215);
+    std::uniform_real_distribution<double> u(-0.5, 1.5);
+    std::vector<TransferFunction> maps;
+    for (int t = 0; t < 60; ++t) maps.push_back(randomTf(rng));
+    maps.push_back(TransferFunction({{0.5, 1, 1, 1}}, {{0.5, 0.5}}, 1.0));
+    const double x = 0.3;
+    maps.push_back(TransferFunction({{x, 0, 0, 0}, {std::nextafter(x, 1.0), 1, 1, 1}, {1, 1, 1, 1}},
+                                    {{x, 0.0}, {std::nextafter(std::nextafter(x, 1.0), 1.0), 1.0}}, 1.0));
+    maps.push_back(TransferFunction({{-1e300, 0, 0, 0}, {1e300, 1, 1, 1}}, {{0, 0.0}, {1e-300, 1.0}}, 1.0));
+    // Many points (the grid rather than the count of boundaries): uneven gaps, steps, clamp crossings.
+    std::vector<ColorPoint> manyColors;
+    std::vector<OpacityPoint> manyOpacities;
+    double at = 0;
+    for (int i = 0; i < 60; ++i) {
+        at += i % 7 == 3 ? 0.0 : std::exp(std::uniform_real_distribution<double>(-12, 0)(rng));
+        manyColors.push_back({at, 0.5, 0.5, 0.5});
+        manyOpacities.push_back({at + 1e-3, i % 2 == 0 ? 0.0 : 1.0});
+    }
+    maps.push_back(TransferFunction(manyColors, manyOpacities, 1.0));
+    size_t checked = 0, gridMaps = 0;
+    for (const TransferFunction &tf : maps) {
+        const TransferFunctionTable table(tf);
+        const std::vector<double> &b = table.boundaries();
+        gridMaps += b.size() > 8 ? 1 : 0;
+        std::vector<double> probes = {-HUGE_VAL, HUGE_VAL, std::numeric_limits<double>::quiet_NaN(), -1e308, 1e308,
+                                      0.0, -0.0};
+        for (double v : b)
+            for (double p : {v, std::nextafter(v, -HUGE_VAL), std::nextafter(v, HUGE_VAL)}) probes.push_back(p);
+        const double lo = b.front(), hi = b.back();
+        for (int c = 0; c <= 64; ++c) probes.push_back(lo + (hi - lo) * c / 64); // around the cell edges
+        for (int i = 0; i < 2000; ++i) probes.push_back(lo + (hi - lo) * u(rng));
+        for (double p : probes) {
+            const int want = int(std::upper_bound(b.begin(), b.end(), p) - b.begin());
+            ASSERT_EQ(table.pieceIndex(p), want) << "s = " << p << " of " << b.size() << " boundaries";
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, size_t(100000));
+    EXPECT_GE(gridMaps, size_t(5)); // both ways of the look-up are exercised (the count up to 8 boundaries)
+}
+
 TEST(FastExtinction, MatchesLongDoubleLogFromZeroToTheClamp) {
     const ExtinctionTable &g = ExtinctionTable::instance();
     std::vector<double> as = {0.0, 1e-300, 1e-17, 1e-9, 1e-4, 1.0 / 256, std::nextafter(1.0 / 256, 1.0),
@@ -483,6 +530,33 @@ TEST(FastExtinction, Expm1SeriesMatchesLongDoubleAndJoinsLibmAtTheSwitch) {
 
 // Thin segments inside one piece (the common case the helpers speed up), with opacities near 0 and near
 // the clamp, and lengths that put the depth on both sides of the series switch at depth 1/4.
+TEST(FastExtinction, NodeExponentialSeriesStayWithinTheirStatedBounds) {
+    // The fast path's node exponentials: 7 terms for depths up to 1/4 (stated relative error 1.94e-9) and
+    // 12 terms for the deep box's depths up to 1/2 (stated 6.5e-14), each plus rounding (16 ulps). The
+    // 7-term series would be 3.2e-7 off at 1/2: that is why the deep box takes 12 terms.
+    std::mt19937_64 rng(20261216);
+    double worst7 = 0, worst12 = 0, worst7Deep = 0;
+    for (int i = 0; i <= 20000; ++i) {
+        const double y = i == 0 ? 0.5 : 0.5 * std::uniform_real_distribution<double>(0, 1)(rng);
+        if (y == 0) continue;
+        const Real exact = std::expm1(-Real(y));
+        const double rel12 = double(std::fabs((expm1NegativeTaylor<12>(y) - exact) / exact));
+        const double rel7 = double(std::fabs((expm1NegativeTaylor<7>(y) - exact) / exact));
+        worst12 = std::max(worst12, rel12);
+        // The deep box's own e^-D - 1 (series at D/2, squared): full precision up to 1/2.
+        ASSERT_LE(double(std::fabs((expm1NegativeUpToHalf(y) - exact) / exact)),
+                  kExpm1RelativeError + 8 * std::numeric_limits<double>::epsilon())
+            << "y = " << y;
+        (y <= 0.25 ? worst7 : worst7Deep) = std::max(y <= 0.25 ? worst7 : worst7Deep, rel7);
+    }
+    std::printf("[ measured ] node series: 7 terms %.3g (y <= 1/4), %.3g (y <= 1/2); 12 terms %.3g (y <= 1/2)\n",
+                worst7, worst7Deep, worst12);
+    const double ulps = 16 * std::numeric_limits<double>::epsilon();
+    EXPECT_LE(worst7, 1.94e-9 + ulps);
+    EXPECT_LE(worst12, 6.5e-14 + ulps);
+    EXPECT_GT(worst7Deep, 1e-7); // the short series really would not do in the deep box
+}
+
 TEST(Integrator, ThinSegmentsNearOpacityZeroAndOneStayWithinTheBound) {
     const TransferFunction faint({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.0}, {1, 0.01}}, 1.0);
     const TransferFunction dense({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.99}, {1, 1.0}}, 1.0);
@@ -575,6 +649,39 @@ TEST(FastPath, AprioriBoundHoldsAtTheBoxCorners) {
     EXPECT_GT(fastPathBound(4, depth, 3.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
 }
 
+TEST(FastPath, DenseBoxAprioriBoundHoldsAtItsCorners) {
+    // The dense box: 1/32 < r <= 1/8, D <= 1/4; n = 4 up to nu' = 1/2, n = 5 up to nu' = 2. The corner
+    // r = 1/8 (lambda = 2/7) bounds the box for the same reason as above.
+    const Real depth = 0.25, r = 1.0L / 8, lambda = 2 * r / (1 - r);
+    const Real absorbed = -std::expm1(-depth);
+    for (auto [n, slope] : {std::pair{4, 0.5L}, std::pair{5, 2.0L}}) {
+        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
+        std::printf("[ measured ] dense box n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
+                    double(bound));
+        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
+    }
+    // Why n = 3 is not used in this box and why the limits sit where they do: one step further each bound
+    // is over the budget.
+    EXPECT_GT(fastPathBound(3, depth, 0.125L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    EXPECT_GT(fastPathBound(4, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    EXPECT_GT(fastPathBound(5, depth, 3.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+}
+
+TEST(FastPath, DeepBoxAprioriBoundHoldsAtItsCorners) {
+    // The deep box: 1/4 < D <= 1/2, r <= 1/8; n = 4 up to nu' = 1/4, n = 5 up to nu' = 1.
+    const Real depth = 0.5, r = 1.0L / 8, lambda = 2 * r / (1 - r);
+    const Real absorbed = -std::expm1(-depth);
+    for (auto [n, slope] : {std::pair{4, 0.25L}, std::pair{5, 1.0L}}) {
+        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
+        std::printf("[ measured ] deep box n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
+                    double(bound));
+        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
+    }
+    EXPECT_GT(fastPathBound(3, depth, 0.0625L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    EXPECT_GT(fastPathBound(4, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    EXPECT_GT(fastPathBound(5, depth, 2.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+}
+
 // A segment of the ramp map a(s) = s (unit distance 1) with mid-opacity am, half-change h (signed: h < 0
 // runs down the ramp) and optical depth `depth`: its length comes from the reference mean extinction.
 struct RampSegment {
@@ -617,13 +724,34 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
     const double kIn = 1 - 1e-6, kOut = 1 + 1e-6; // either side of a limit, far beyond rounding
     std::vector<Case> cases = {
         {"ratio 1/32, inside", 0.5, 0.5 / 32 * kIn, 0.2, true, 3},
-        {"ratio 1/32, outside", 0.5, 0.5 / 32 * kOut, 0.2, false, 0},
+        // Beyond r = 1/32 the dense box takes over (n = 4 for these gentle slopes), up to r = 1/8.
+        {"ratio 1/32, outside", 0.5, 0.5 / 32 * kOut, 0.2, true, 4},
         {"dense, ratio 1/32, inside", 0.999, 0.001 / 32 * kIn, 0.2, true, 3},
-        {"dense, ratio 1/32, outside", 0.999, 0.001 / 32 * kOut, 0.2, false, 0},
+        {"dense, ratio 1/32, outside", 0.999, 0.001 / 32 * kOut, 0.2, true, 4},
+        {"ratio 1/8, inside", 0.5, 0.5 / 8 * kIn, 0.25 * kIn, true, 4},
+        {"ratio 1/8, outside", 0.5, 0.5 / 8 * kOut, 0.2, false, 0},
+        {"dense, ratio 1/8, inside", 0.999, 0.001 / 8 * kIn, 0.25 * kIn, true, 4},
+        {"dense, ratio 1/8, outside", 0.999, 0.001 / 8 * kOut, 0.2, false, 0},
+        {"ratio 1/8, depth 1/4, outside: the deep box", 0.5, 0.5 / 8 * kIn, 0.25 * kOut, true, 5}, // nu' = 0.36
+        // The dense box's slope switches (r is between 1/32 and 1/8 here: checked below).
+        {"dense box, slope 1/2, inside", 0.25, halfChangeForSlope(0.25, 0.5 * kIn), 0.25 * kIn, true, 4},
+        {"dense box, slope 1/2, outside", 0.25, halfChangeForSlope(0.25, 0.5 * kOut), 0.25 * kIn, true, 5},
+        {"dense box, slope 2, inside", 0.08, halfChangeForSlope(0.08, 2 * kIn), 0.25 * kIn, true, 5},
+        {"dense box, slope 2, outside", 0.08, halfChangeForSlope(0.08, 2 * kOut), 0.2, false, 0},
         {"depth 1/4, inside", 0.3, 0.003, 0.25 * kIn, true, 3},
-        {"depth 1/4, outside", 0.3, 0.003, 0.25 * kOut, false, 0},
+        // Beyond depth 1/4 the deep box takes over (n = 4 for these gentle slopes), up to depth 1/2.
+        {"depth 1/4, outside", 0.3, 0.003, 0.25 * kOut, true, 4},
+        {"depth 1/2, inside", 0.3, 0.003, 0.5 * kIn, true, 4},
+        {"depth 1/2, outside", 0.3, 0.003, 0.5 * kOut, false, 0},
+        {"deep, ratio 1/8, inside", 0.999, 0.001 / 8 * kIn, 0.5 * kIn, true, 4},
+        {"deep, ratio 1/8, outside", 0.999, 0.001 / 8 * kOut, 0.5 * kIn, false, 0},
+        {"deep box, slope 1/4, inside", 0.3, halfChangeForSlope(0.3, 0.25 * kIn), 0.5 * kIn, true, 4},
+        {"deep box, slope 1/4, outside", 0.3, halfChangeForSlope(0.3, 0.25 * kOut), 0.5 * kIn, true, 5},
+        {"deep box, slope 1, inside", 0.2, halfChangeForSlope(0.2, kIn), 0.5 * kIn, true, 5},
+        {"deep box, slope 1, outside", 0.2, halfChangeForSlope(0.2, kOut), 0.5 * kIn, false, 0},
         {"dense, depth 1/4, inside", 0.9999, 1e-6, 0.25 * kIn, true, 3},
-        {"dense, depth 1/4, outside", 0.9999, 1e-6, 0.25 * kOut, false, 0},
+        {"dense, depth 1/4, outside", 0.9999, 1e-6, 0.25 * kOut, true, 4},
+        {"dense, depth 1/2, outside", 0.9999, 1e-6, 0.5 * kOut, false, 0},
         {"faint, slope 1/8, inside", 0.01, halfChangeForSlope(0.01, 0.125 * kIn), 0.25 * kIn, true, 3},
         {"faint, slope 1/8, outside", 0.01, halfChangeForSlope(0.01, 0.125 * kOut), 0.25 * kIn, true, 4},
         {"faint, slope 1, inside", 0.01, halfChangeForSlope(0.01, kIn), 0.25 * kIn, true, 4},
@@ -631,7 +759,14 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
         {"faint, from opacity 0", 0.01, 0.01, 0.25 * kIn, true, 5},
         {"faint, from opacity 0, thin", 1e-6, 1e-6, 1e-5, true, 5},
     };
-    for (const Case &c : cases)
+    for (const Case &c : cases) {
+        const double r = c.h / (1 - c.am);
+        if (std::strncmp(c.what, "dense box", 9) == 0) {
+            EXPECT_TRUE(r > 1.0 / 32 && r < 1.0 / 8) << c.what << ": r = " << r; // the intended box
+        }
+        if (std::strncmp(c.what, "deep box", 8) == 0) {
+            EXPECT_LT(r, 1.0 / 8) << c.what << ": r = " << r;
+        }
         for (double sign : {1.0, -1.0}) { // up and down the ramp: both directions of the field
             const RampSegment seg = rampSegment(c.am, sign * c.h, c.depth);
             const TransferFunction tf = rampWithColourAcross(seg.sFront, seg.sBack);
@@ -649,18 +784,20 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
                 << c.what << " sign " << sign << ": " << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
             EXPECT_NEAR(double(want.a), 1 - std::exp(-c.depth), 1e-12) << c.what; // the segment is the intended one
         }
+    }
     // Constant opacity, varying colour: the closed form J = (1 - e^-D) / D, on both sides of depth 1/8 (its
-    // series switch) and 1/4 (the box), both directions.
+    // series switch), 1/4 (the series limit of e^-D - 1, the shallow boxes) and 1/2 (the deep box), both
+    // directions.
     const TransferFunction flat({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.4}, {1, 0.4}}, 1.0);
     const ReferenceTf flatRef(flat);
     AccurateIntegrator flatIntegrator(flat);
     const double g = double(-std::log1p(-Real(0.4)));
-    for (double depth : {0.125 * kIn, 0.125 * kOut, 0.25 * kIn, 0.25 * kOut})
+    for (double depth : {0.125 * kIn, 0.125 * kOut, 0.25 * kIn, 0.25 * kOut, 0.5 * kIn, 0.5 * kOut})
         for (auto [sF, sB] : {std::pair{0.2, 0.3}, std::pair{0.3, 0.2}}) {
             AccurateIntegrator::Work work;
             Rgba own;
             ASSERT_TRUE(flatIntegrator.segmentColor(sF, sB, depth / g, own, &work));
-            EXPECT_EQ(work.fastPath, depth < 0.25) << "D=" << depth;
+            EXPECT_EQ(work.fastPath, depth < 0.5) << "D=" << depth;
             EXPECT_EQ(work.maxOrder, 0) << "D=" << depth;
             const RefResult want = referenceSegment(flatRef, sF, sB, depth / g);
             EXPECT_LE(maxChannelError(own, want), kAccurateRelativeError * double(want.a)) << "D=" << depth;
@@ -697,6 +834,39 @@ TEST(FastPath, RandomThinSegmentsOfRandomMapsStayWithinTheBound) {
     std::printf("[ measured ] fast path took %d of %d thin segments; max error %.3g of the segment opacity\n", fast,
                 total, worstRelative);
     EXPECT_GT(fast, total / 2); // the path is exercised, not bypassed
+}
+
+TEST(FastPath, DenseThinSegmentsWithTheWorstColourChangeStayWithinTheBound) {
+    // The dense and deep boxes' range: mid-opacity from 0.05 to 0.99999, r from 1/32 to 1/8, depth up to 1/2,
+    // the colour ramping from black to white across the segment alone (dc about 1, the worst case).
+    std::mt19937_64 rng(20261214);
+    std::uniform_real_distribution<double> u(0, 1);
+    int dense = 0, total = 0;
+    double worstRelative = 0;
+    for (int i = 0; i < 600; ++i) {
+        const double am = 1 - std::exp(std::uniform_real_distribution<double>(std::log(1e-5), std::log(0.95))(rng));
+        const double r = 1.0 / 32 + (1.0 / 8 - 1.0 / 32) * u(rng), h = r * (1 - am) * (u(rng) < 0.5 ? -1 : 1);
+        if (std::fabs(h) >= am) continue; // the front or back opacity would be negative
+        const RampSegment seg = rampSegment(am, h, 0.5 * u(rng)); // the dense and the deep box
+        const double lo = std::min(seg.sFront, seg.sBack), hi = std::max(seg.sFront, seg.sBack);
+        const TransferFunction tf({{lo - 1e-3 * (hi - lo), 0, 0, 0}, {hi + 1e-3 * (hi - lo), 1, 1, 1}},
+                                  {{0, 0.0}, {1, 1.0}}, 1.0);
+        const AccurateIntegrator accurate(tf);
+        AccurateIntegrator::Work work;
+        Rgba own;
+        ASSERT_TRUE(accurate.segmentColor(seg.sFront, seg.sBack, seg.length, own, &work));
+        const RefResult want = referenceSegment(ReferenceTf(tf), seg.sFront, seg.sBack, seg.length);
+        const double err = maxChannelError(own, want);
+        worstRelative = std::max(worstRelative, err / double(want.a));
+        ASSERT_LE(err, kAccurateRelativeError * double(want.a))
+            << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
+        dense += work.fastPath ? 1 : 0;
+        ++total;
+    }
+    std::printf("[ measured ] dense box took %d of %d segments; max error %.3g of the segment opacity\n", dense,
+                total, worstRelative);
+    EXPECT_GT(total, 500);
+    EXPECT_GT(dense, total / 2); // most have nu' <= 2 and take the box (the rest the general path)
 }
 
 TEST(FastPath, ZeroOpacityAndUnderflowLeaveThePixelUnchangedBitForBit) {

@@ -5,7 +5,8 @@
 // and "mixed" segments (random lengths over three decades, crossing breakpoints, some opaque).
 // Usage: bench_integrators [segments] [thin|mixed]   (default 2,000,000 per workload and integrator; both
 // workloads, or only the named one, e.g. under a profiler). Also prints the share of each workload that the
-// accurate integrator's single-piece fast path takes (outside the timed loops).
+// accurate integrator's single-piece fast path takes (outside the timed loops), and the one-minute load
+// average before and after the runs (on a shared machine other jobs inflate even thread CPU time).
 #include "core/cpu_timer.h"
 #include "scene/accurate_integrator.h"
 #include "scene/integrator.h"
@@ -56,6 +57,16 @@ double fastPathShare(const tetscan::TransferFunction &tf, const std::vector<Segm
     return segs.empty() ? 0.0 : double(fast) / double(segs.size());
 }
 
+// The one-minute load average from /proc/loadavg, or -1 where there is none.
+double loadAverage() {
+    double load = -1;
+    if (FILE *f = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(f, "%lf", &load) != 1) load = -1;
+        std::fclose(f);
+    }
+    return load;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
@@ -82,6 +93,7 @@ int main(int argc, char **argv) {
     }
     for (Segment &s : mixed) s = {u(rng) * 1.2 - 0.1, u(rng) * 1.2 - 0.1, std::pow(10.0, -3 + 3 * u(rng))};
 
+    const double loadBefore = loadAverage();
     std::printf("{\"segments_per_workload\": %zu, \"results\": [", count);
     bool first = true;
     for (const std::string &name : tetscan::integratorNames()) {
@@ -95,7 +107,9 @@ int main(int argc, char **argv) {
                     first ? "" : ",", name.c_str(), thinNs, mixedNs, checkThin + checkMixed);
         first = false;
     }
-    std::printf("\n], \"accurate_fast_path_share\": {\"thin\": %.4f, \"mixed\": %.4f}}\n",
-                only != "mixed" ? fastPathShare(tf, thin) : 0.0, only != "thin" ? fastPathShare(tf, mixed) : 0.0);
+    std::printf("\n], \"accurate_fast_path_share\": {\"thin\": %.4f, \"mixed\": %.4f}, "
+                "\"load_average\": {\"before\": %.2f, \"after\": %.2f}}\n",
+                only != "mixed" ? fastPathShare(tf, thin) : 0.0, only != "thin" ? fastPathShare(tf, mixed) : 0.0,
+                loadBefore, loadAverage());
     return 0;
 }

@@ -16,9 +16,10 @@
 //  * Closed forms need no quadrature: constant colour (C = c A), constant opacity (J known exactly).
 //  * The hot loop calls no libm in the common case: g and e^-y - 1 come from scene/fast_extinction.h
 //    (table plus series, relative errors 6e-16 and 2e-17, negligible against the 1e-7 budget).
-//  * The common case itself (one piece, depth <= 1/4, r <= 1/32: 93% of bench_integrators' thin
-//    segments) skips the order search: a fixed 3-, 4- or 5-point rule chosen by the relative slope of
-//    tau, each proven within the bound for its whole box (docs/integrators.md, "Single-piece fast path").
+//  * The common case itself (one piece, depth <= 1/2, r <= 1/8: 99.8% of bench_integrators' thin
+//    segments) skips the order search: a fixed 3-, 4- or 5-point rule chosen by the depth, r and the
+//    relative slope of tau, each proven within the bound for its whole box (docs/integrators.md,
+//    "Single-piece fast path").
 #include "scene/accurate_integrator.h"
 
 #include "core/check.h"
@@ -245,9 +246,11 @@ template <int kTerms> double transmittanceDeficit(const GaussRule &rule, double 
 // meanExtinctionExcess for r <= 1/32 (the fast path) with four terms: the tail is below
 // r^10 / (110 (1 - r^2)), relative to the mean extinction Gm >= 2 r / 3 (nu' <= 3) at most
 // 1.5 r^9 / (110 (1 - r^2)) = 3.8e-16, so the depth keeps full precision.
+// Pairs combined with r^4 (Estrin) and multiplications by the constants' reciprocals: a division here
+// sat on the critical path of every fast segment (divsd latency is three to four multiplies).
 inline double meanExtinctionExcessShort(double r) {
-    const double r2 = r * r;
-    return r2 * (1.0 / 6 + r2 * (1.0 / 20 + r2 * (1.0 / 42 + r2 / 72)));
+    const double r2 = r * r, r4 = r2 * r2;
+    return r2 * ((1.0 / 6 + r2 * (1.0 / 20)) + r4 * (1.0 / 42 + r2 * (1.0 / 72)));
 }
 
 // ---- The single-piece fast path (docs/integrators.md, "Single-piece fast path") ----------------------
@@ -259,11 +262,28 @@ inline double meanExtinctionExcessShort(double r) {
 //   n = 3: nu' <= 1/8 -> 2.9e-8 A;  n = 4: nu' <= 1 -> 1.6e-8 A;  n = 5: nu' <= 3 -> 1.7e-8 A,
 // each below half of kAccurateRelativeError * A (the test FastPath.AprioriBoundHoldsAtTheBoxCorners
 // recomputes them). The bound grows with D, r and nu', so the corner bounds the whole box.
-constexpr double kFastMaxDepth = 0.25;     // also expm1Negative's series limit: no libm call on the path
+constexpr double kFastMaxDepth = 0.25;     // also expm1Negative's series limit: no libm call below it
 constexpr double kFastMaxRatio = 1.0 / 32; // five terms of the node depth series then suffice (below)
 constexpr double kFastSlope3 = 0.125, kFastSlope4 = 1.0, kFastSlope5 = 3.0;
+// The dense box: kFastMaxRatio < r <= kDenseMaxRatio (thin segments of nearly opaque matter, where 1 - a
+// changes by up to a quarter of itself), D <= kFastMaxDepth. The larger lambda = 2 r / (1 - r) = 2/7 of
+// the corner raises the bound (n = 3 would need nu' below 1/16), so only the longer rules are used:
+//   n = 4: nu' <= 1/2 -> 1.4e-8 A;  n = 5: nu' <= 2 -> 1.7e-8 A  (corner D = 1/4, r = 1/8).
+// The depth's excess takes the 7-term series (r <= 1/8, its own limit) and the node depths 8 terms
+// (tail below). The general path keeps its sub-pieces at r <= 0.12 (kMaxOpacityRatio), just under 1/8.
+constexpr double kDenseMaxRatio = 1.0 / 8;
+constexpr double kDenseSlope4 = 0.5, kDenseSlope5 = 2.0;
+// The deep box: kFastMaxDepth < D <= kDeepMaxDepth, r <= kDenseMaxRatio (mostly thin segments of dense
+// matter). The bound at its corner (D = 1/2, r = 1/8) is
+//   n = 4: nu' <= 1/4 -> 2.2e-8 A;  n = 5: nu' <= 1 -> 2.0e-8 A.
+// The node exponentials take the 12-term series (relative 2^-12 e^(1/2) / 13! = 6.5e-14 for T <= 1/2;
+// the 7-term one would leave 3.2e-7), the node depths 8 terms, and the segment's own e^-D - 1 comes from
+// the series at D/2, squared (expm1NegativeUpToHalf: full precision, no libm).
+constexpr double kDeepMaxDepth = 0.5;
+constexpr double kDeepSlope4 = 0.25, kDeepSlope5 = 1.0;
 static_assert(kOrders[1] == 3 && kOrders[2] == 4 && kOrders[3] == 5, "fast-path rules");
-static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the fast path is the series");
+static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the two shallow boxes is a series");
+static_assert(kDeepMaxDepth <= kExpm1HalvedLimit, "the deep box's own exponential is the halved series");
 
 // e^-y - 1 for 0 <= y <= kFastMaxDepth = 1/4 by 7 terms of its Taylor series, for the nodes of the fast
 // path only: the tail is at most y^8 / 8! and |e^-y - 1| >= y e^-y, so the relative error is below
@@ -272,23 +292,42 @@ static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the fast
 inline double expm1NegativeNode(double y) { return expm1NegativeTaylor<7>(y); }
 
 // The fast path's sum_i w_i (e^-T(x_i) - 1) (that is 2 (J - 1)): the depth T(x) of transmittanceDeficit
-// with S cut after five terms, evaluated for each pair of nodes +-x at once from its even and odd parts
-// S(y) = y E(y^2) + y^2 O(y^2), E(z) = 1/2 + z/12 + z^2/30, O(z) = 1/6 + z/20, y = rho x:
+// with S cut after kTerms = 5 (r <= 1/32) or 8 (r <= 1/8, the dense box) terms, evaluated for each pair of
+// nodes +-x at once from its even and odd parts S(y) = y E(y^2) + y^2 O(y^2), y = rho x,
+//   E(z) = 1/2 + z/12 + z^2/30 [+ z^3/56],  O(z) = 1/6 + z/20 [+ z^2/42 + z^3/72]  (1 / (j (j+1)), j = 1..kTerms),
 //   T(+-x) = beta [(g0 + S(-rho) + x y E) +- (g0 x + x y^2 O)].
-// The five-term tail moves a node depth by at most 2 beta r^6 / (42 (1 - r)); relative to D = 2 beta Gm
-// with Gm >= 2 r / 3 (nu' <= 3) that is 1.5 r^5 / (42 (1 - r)) = 1.1e-9 at r = 1/32: 1.3e-9 A of colour.
-double fastTransmittanceDeficit(const GaussRule &rule, double beta, double g0, double rho) {
-    auto evenPart = [](double z) { return 1.0 / 2 + z * (1.0 / 12 + z * (1.0 / 30)); };
-    auto oddPart = [](double z) { return 1.0 / 6 + z * (1.0 / 20); };
+// The tail after kTerms terms moves a node depth by at most 2 beta r^(kTerms+1) / ((kTerms+1)(kTerms+2)(1 - r));
+// relative to D = 2 beta Gm with Gm >= 2 r / 3 (nu' <= 3) that is 1.5 r^kTerms / ((kTerms+1)(kTerms+2)(1 - r)):
+// 1.1e-9 at r = 1/32 with 5 terms, 1.1e-9 at r = 1/8 with 8 terms; at most 1.3e-9 A of colour either way.
+// The number of node pairs and the centre node are template parameters so that the rules (n = 3: one
+// pair and the centre; 4: two pairs; 5: two pairs and the centre) compile to straight code.
+// kExpTerms: 7 for node depths up to 1/4 (expm1NegativeNode), 12 for the deep box (depths up to 1/2).
+template <int kPairs, bool kCenter, int kTerms, int kExpTerms = 7>
+inline double fastTransmittanceDeficit(const GaussRule &rule, double beta, double g0, double rho) {
+    static_assert(kTerms == 5 || kTerms == 8, "the two node series of the fast path");
+    static_assert(kExpTerms == 7 || kExpTerms == 12, "the two node exponentials");
+    auto nodeExp = [](double y) {
+        if constexpr (kExpTerms == 7) return expm1NegativeNode(y);
+        else return expm1NegativeTaylor<12>(y);
+    };
+    auto evenPart = [](double z) {
+        if constexpr (kTerms == 5) return 1.0 / 2 + z * (1.0 / 12 + z * (1.0 / 30));
+        else return (1.0 / 2 + z * (1.0 / 12)) + (z * z) * (1.0 / 30 + z * (1.0 / 56));
+    };
+    auto oddPart = [](double z) {
+        if constexpr (kTerms == 5) return 1.0 / 6 + z * (1.0 / 20);
+        else return (1.0 / 6 + z * (1.0 / 20)) + (z * z) * (1.0 / 42 + z * (1.0 / 72));
+    };
     const double rho2 = rho * rho;
     const double front = g0 - rho * evenPart(rho2) + rho2 * oddPart(rho2); // g0 + S(-rho)
     double sum = 0;
-    for (int i = 0; i < rule.pairs; ++i) {
+#pragma GCC unroll 2
+    for (int i = 0; i < kPairs; ++i) {
         const double x = rule.x[i], y = rho * x, z = y * y;
         const double common = front + x * y * evenPart(z), odd = x * (g0 + z * oddPart(z));
-        sum += rule.w[i] * (expm1NegativeNode(beta * (common + odd)) + expm1NegativeNode(beta * (common - odd)));
+        sum += rule.w[i] * (nodeExp(beta * (common + odd)) + nodeExp(beta * (common - odd)));
     }
-    if (rule.center) sum += rule.w0 * expm1NegativeNode(beta * front);
+    if (kCenter) sum += rule.w0 * nodeExp(beta * front);
     return sum;
 }
 
@@ -366,12 +405,23 @@ TransferFunctionTable::TransferFunctionTable(const TransferFunction &tf) : unitD
     boundaries_.push_back(bps.back());
     pieces_.push_back(makePiece(bps.back(), HUGE_VAL, false));
     TETSCAN_CHECK(pieces_.size() == boundaries_.size() + 1);
+    buildGrid();
 }
 
-int TransferFunctionTable::pieceIndex(double s) const {
-    // A branch-free halving search measured 15% slower than this on bench_integrators' midpoint
-    // workload (the maps have a handful of boundaries), so the plain binary search stays.
-    return int(std::upper_bound(boundaries_.begin(), boundaries_.end(), s) - boundaries_.begin());
+void TransferFunctionTable::buildGrid() {
+    // The binary search this replaces (std::upper_bound) cost about a fifth of the fast path's instructions
+    // and, on random scalars, mispredicted branches; a branch-free halving search measured slower still.
+    const double lo = boundaries_.front(), hi = boundaries_.back();
+    const size_t cells = std::min<size_t>(size_t(kMaxGridCells), kGridCellsPerBoundary * boundaries_.size());
+    gridOrigin_ = lo;
+    gridCellsPerScalar_ = hi > lo ? double(cells) / (hi - lo) : 0; // a single boundary: one cell
+    if (!std::isfinite(gridCellsPerScalar_)) gridCellsPerScalar_ = 0; // a span below 1e-308: the scans do it all
+    gridLastCell_ = double(cells - 1);
+    gridIndex_.resize(cells);
+    for (size_t c = 0; c < cells; ++c) {
+        const double edge = gridCellsPerScalar_ > 0 ? lo + double(c) / gridCellsPerScalar_ : lo;
+        gridIndex_[c] = int(std::upper_bound(boundaries_.begin(), boundaries_.end(), edge) - boundaries_.begin());
+    }
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -505,77 +555,118 @@ void AccurateIntegrator::integratePiece(int k, double s1, double s2, double leng
     }
 }
 
-bool AccurateIntegrator::singlePieceFast(int k, double sFront, double sBack, double length, Rgba &out,
-                                         bool &contributes, Work *work) const {
+// Inlined into both callers (addSegment without the Work counters, segmentColor with them): the call
+// overhead and the counters were about 8% of the fast path's instructions (callgrind).
+template <bool kTrackWork>
+[[gnu::always_inline]] inline bool AccurateIntegrator::singlePieceFast(int k, double sFront, double sBack,
+                                                                       double length, Rgba &out,
+                                                                       bool &contributes, Work *work) const {
     const double aFront = table_.opacity(k, sFront), aBack = table_.opacity(k, sBack);
     if (aFront == 0 && aBack == 0) {
         contributes = false; // linear and zero at both ends: zero throughout
         return true;
     }
     const double am = 0.5 * (aFront + aBack), h = 0.5 * (aBack - aFront), wm = 1 - am;
-    const double r = std::fabs(h) / wm;
-    if (!(r <= kFastMaxRatio)) return false;
+    const double rho = h / wm, r = std::fabs(rho); // one division (|h| / wm is the same bits)
+    if (!(r <= kDenseMaxRatio)) return false;
+    const bool dense = r > kFastMaxRatio;
     const double g0 = extinction_(am);
-    const double meanG = g0 + meanExtinctionExcessShort(r); // mean of g over the segment
+    // Mean of g over the segment (the 4-term excess keeps full precision up to r = 1/32 only).
+    const double meanG = g0 + (dense ? meanExtinctionExcess(r) : meanExtinctionExcessShort(r));
     const double beta = 0.5 * length * invUnitDistance_;
     const double depth = 2 * beta * meanG;
-    if (!(depth <= kFastMaxDepth)) return false;
+    if (!(depth <= kDeepMaxDepth)) return false;
+    const bool deep = depth > kFastMaxDepth;
     const double slope = 2 * r; // nu' Gm
-    const GaussRule *rule = slope <= kFastSlope3 * meanG   ? fastRules_.rules[0]
-                            : slope <= kFastSlope4 * meanG ? fastRules_.rules[1]
-                            : slope <= kFastSlope5 * meanG ? fastRules_.rules[2]
-                                                           : nullptr;
-    if (!rule) return false;
+    const int rule = deep    ? (slope <= kDeepSlope4 * meanG ? 1 : slope <= kDeepSlope5 * meanG ? 2 : -1)
+                     : dense ? (slope <= kDenseSlope4 * meanG ? 1 : slope <= kDenseSlope5 * meanG ? 2 : -1)
+                             : (slope <= kFastSlope3 * meanG   ? 0
+                                : slope <= kFastSlope4 * meanG ? 1
+                                : slope <= kFastSlope5 * meanG ? 2
+                                                               : -1);
+    if (rule < 0) return false;
     contributes = depth > 0;
     if (!contributes) return true; // a faint sliver whose depth underflows
-    const double absorbed = -expm1Negative(depth);
+    const double absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
     double cFront[3], cBack[3];
     table_.color(k, sFront, cFront);
     table_.color(k, sBack, cBack);
-    const bool colorChanges = cFront[0] != cBack[0] || cFront[1] != cBack[1] || cFront[2] != cBack[2];
+    // Changes of finite colours are zero exactly when the colours are equal (gradual underflow); | rather
+    // than || keeps the three tests free of branches.
+    const double dc[3] = {cBack[0] - cFront[0], cBack[1] - cFront[1], cBack[2] - cFront[2]};
+    const bool colorChanges = (dc[0] != 0) | (dc[1] != 0) | (dc[2] != 0);
     double weight = 0; // J - e^-D; not needed for a constant colour (C = c A)
     if (colorChanges) {
-        weight = h == 0 ? constantOpacityEmissionWeight(depth)
-                        : 0.5 * fastTransmittanceDeficit(*rule, beta, g0, h / wm) + absorbed;
+        if (h == 0) {
+            weight = constantOpacityEmissionWeight(depth);
+        } else {
+            const GaussRule &nodes = *fastRules_.rules[rule];
+            double sum;
+            if (deep) { // node depths up to 1/2: 12-term exponentials; 8-term depth series (r <= 1/8)
+                sum = rule == 1 ? fastTransmittanceDeficit<2, false, 8, 12>(nodes, beta, g0, rho)
+                                : fastTransmittanceDeficit<2, true, 8, 12>(nodes, beta, g0, rho);
+            } else if (dense) {
+                sum = rule == 1 ? fastTransmittanceDeficit<2, false, 8>(nodes, beta, g0, rho)
+                                : fastTransmittanceDeficit<2, true, 8>(nodes, beta, g0, rho);
+            } else {
+                sum = rule == 0   ? fastTransmittanceDeficit<1, true, 5>(nodes, beta, g0, rho)
+                      : rule == 1 ? fastTransmittanceDeficit<2, false, 5>(nodes, beta, g0, rho)
+                                  : fastTransmittanceDeficit<2, true, 5>(nodes, beta, g0, rho);
+            }
+            weight = 0.5 * sum + absorbed;
+        }
     }
-    out = {cFront[0] * absorbed + (cBack[0] - cFront[0]) * weight, cFront[1] * absorbed + (cBack[1] - cFront[1]) * weight,
-           cFront[2] * absorbed + (cBack[2] - cFront[2]) * weight, absorbed};
-    if (work) {
+    out = {cFront[0] * absorbed + dc[0] * weight, cFront[1] * absorbed + dc[1] * weight,
+           cFront[2] * absorbed + dc[2] * weight, absorbed};
+    if (kTrackWork && work) {
         ++work->pieces;
         work->fastPath = true;
         if (colorChanges && h != 0) {
             ++work->subPieces;
-            work->maxOrder = std::max(work->maxOrder, rule->order);
+            work->maxOrder = std::max(work->maxOrder, fastRules_.rules[rule]->order);
         }
     }
     return true;
 }
 
 bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length, Rgba &out, Work *work) const {
+    return colorOf<true>(sFront, sBack, length, out, work);
+}
+
+template <bool kTrackWork>
+[[gnu::always_inline]] inline bool AccurateIntegrator::colorOf(double sFront, double sBack, double length, Rgba &out,
+                                                               Work *work) const {
     if (!(length > 0)) return false;
     TETSCAN_DCHECK(std::isfinite(sFront) && std::isfinite(sBack) && std::isfinite(length));
     const int kFront = table_.pieceIndex(sFront);
-    if (sFront == sBack) {
-        // Constant scalar: a homogeneous slab, C = c (1 - e^-D) exactly.
-        const double a = table_.opacity(kFront, sFront);
-        if (a == 0) return false;
-        const double depth = length / table_.unitDistance() * -std::log1p(-a);
-        if (depth == 0) return false;
-        const double absorbed = -std::expm1(-depth);
-        double rgb[3];
-        table_.color(kFront, sFront, rgb);
-        out = {rgb[0] * absorbed, rgb[1] * absorbed, rgb[2] * absorbed, absorbed};
-        if (work) ++work->pieces;
-        return true;
-    }
-    // Most segments stay in the piece they start in: check that before a second binary search.
+    if (sFront == sBack) return homogeneousColor(kFront, sFront, length, out, kTrackWork ? work : nullptr);
+    // Most segments stay in the piece they start in: check that before a second look-up.
     const std::vector<double> &pieceEnds = table_.boundaries();
     const bool sameAsFront = (kFront == 0 || pieceEnds[size_t(kFront) - 1] <= sBack) &&
                              (size_t(kFront) == pieceEnds.size() || sBack < pieceEnds[size_t(kFront)]);
     if (sameAsFront) {
         bool contributes = false;
-        if (singlePieceFast(kFront, sFront, sBack, length, out, contributes, work)) return contributes;
+        if (singlePieceFast<kTrackWork>(kFront, sFront, sBack, length, out, contributes, work)) return contributes;
     }
+    return piecewiseColor(kFront, sameAsFront, sFront, sBack, length, out, kTrackWork ? work : nullptr);
+}
+
+bool AccurateIntegrator::homogeneousColor(int k, double s, double length, Rgba &out, Work *work) const {
+    // Constant scalar: a homogeneous slab, C = c (1 - e^-D) exactly.
+    const double a = table_.opacity(k, s);
+    if (a == 0) return false;
+    const double depth = length / table_.unitDistance() * -std::log1p(-a);
+    if (depth == 0) return false;
+    const double absorbed = -std::expm1(-depth);
+    double rgb[3];
+    table_.color(k, s, rgb);
+    out = {rgb[0] * absorbed, rgb[1] * absorbed, rgb[2] * absorbed, absorbed};
+    if (work) ++work->pieces;
+    return true;
+}
+
+bool AccurateIntegrator::piecewiseColor(int kFront, bool sameAsFront, double sFront, double sBack, double length,
+                                        Rgba &out, Work *work) const {
     PieceState state;
     state.work = work;
     const double lengthPerScalar = length / std::fabs(sBack - sFront);
@@ -604,7 +695,7 @@ bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length
 
 void AccurateIntegrator::addSegment(double sFront, double sBack, double length, Rgba &acc) const {
     Rgba seg;
-    if (!segmentColor(sFront, sBack, length, seg)) return;
+    if (!colorOf<false>(sFront, sBack, length, seg, nullptr)) return;
     const double t = 1 - acc.a;
     acc.r += t * seg.r;
     acc.g += t * seg.g;

@@ -32,7 +32,29 @@ class TransferFunctionTable {
     // Piece k covers [boundary(k-1), boundary(k)); piece 0 and the last extend to -inf and +inf with the
     // end values (the maps are constant beyond their end points).
     int pieceCount() const { return int(pieces_.size()); }
-    int pieceIndex(double s) const;
+    // The same index as std::upper_bound over the boundaries (so NaN gives the last piece), without its
+    // unpredictable branches: up to kCountedBoundaries boundaries, a count of those not above s; beyond,
+    // a uniform grid over [first boundary, last boundary] gives the answer at the lower edge of the cell
+    // of s, then a scan moves over the few boundaries inside that cell (none for a cell between two
+    // boundaries, the common case: the grid has kGridCellsPerBoundary cells per boundary).
+    int pieceIndex(double s) const {
+        const double *b = boundaries_.data();
+        const int n = int(boundaries_.size());
+        if (n <= kCountedBoundaries) {
+            // Few boundaries (most maps): count those not above s, with no data-dependent branch. For sorted
+            // boundaries that count is upper_bound's index; NaN counts every boundary, as upper_bound.
+            int k = 0;
+            for (int i = 0; i < n; ++i) k += !(s < b[i]);
+            return k;
+        }
+        double x = (s - gridOrigin_) * gridCellsPerScalar_;
+        x = x > 0 ? x : 0; // below the grid, or NaN (the scan below then moves to the end, as upper_bound)
+        x = x < gridLastCell_ ? x : gridLastCell_;
+        int k = gridIndex_[size_t(x)];
+        while (k < n && !(s < b[k])) ++k; // rounding of x may pick a neighbouring cell: the scans correct it
+        while (k > 0 && s < b[k - 1]) --k;
+        return k;
+    }
     const std::vector<double> &boundaries() const { return boundaries_; }
     const TransferFunctionPiece &piece(int k) const { return pieces_[size_t(k)]; }
 
@@ -52,9 +74,21 @@ class TransferFunctionTable {
     double unitDistance() const { return unitDistance_; }
 
   private:
+    // Enough cells that a cell rarely holds a boundary when the boundaries are spread about evenly; the
+    // cap keeps a map of thousands of points to a table of 64 KiB.
+    // Up to this many boundaries the look-up counts them (cheaper than the grid's two dependent loads:
+    // the midpoint integrator, whose look-up starts a chain of two libm calls, measured 8% slower with
+    // the grid on the 3-boundary default map).
+    static constexpr int kCountedBoundaries = 8;
+    static constexpr int kGridCellsPerBoundary = 8;
+    static constexpr int kMaxGridCells = 16384;
+    void buildGrid();
+
     std::vector<double> boundaries_;
     std::vector<TransferFunctionPiece> pieces_;
     double unitDistance_;
+    double gridOrigin_ = 0, gridCellsPerScalar_ = 0, gridLastCell_ = 0;
+    std::vector<int> gridIndex_; // upper_bound of the lower edge of each cell
 };
 
 // The tolerance the accurate integrator guarantees: the colour of every segment is within
@@ -87,8 +121,16 @@ class AccurateIntegrator final : public SegmentIntegrator {
     // The common case (docs/integrators.md, "Single-piece fast path"): the segment lies in piece k and in
     // one of the boxes of (depth, opacity ratio, relative slope) where a fixed Gauss rule is proven to be
     // within the bound. Returns false, touching nothing, when the segment is outside every box.
+    template <bool kTrackWork>
     bool singlePieceFast(int k, double sFront, double sBack, double length, Rgba &out, bool &contributes,
                          Work *work) const;
+    // segmentColor's body; kTrackWork = false (addSegment) compiles the Work counters out.
+    template <bool kTrackWork> bool colorOf(double sFront, double sBack, double length, Rgba &out, Work *work) const;
+    // The rare cases, kept out of line so that the inlined fast path stays small: a constant scalar, and
+    // the general path (several pieces, or outside the fast path's boxes).
+    bool homogeneousColor(int k, double s, double length, Rgba &out, Work *work) const;
+    bool piecewiseColor(int kFront, bool sameAsFront, double sFront, double sBack, double length, Rgba &out,
+                        Work *work) const;
     void integratePiece(int k, double s1, double s2, double lengthPerScalar, PieceState &state) const;
 
     TransferFunctionTable table_;

@@ -49,9 +49,11 @@ class ExtinctionTable {
         double a = 0, g = 0, invW = 1; // a_k = 1 - w_k (exact: w_k has at most 28 significant bits), g(a_k), 1 / w_k
     };
     ExtinctionTable();
-    // L(v) = v + v^2/2 + ... + v^6/6 by Horner.
+    // L(v) = v + v^2/2 + ... + v^6/6 by Estrin's scheme (a shorter dependency chain than Horner; see
+    // expm1NegativeTaylor below): the look-up and this series start every segment's critical path.
     static double seriesL(double v) {
-        return v * (1 + v * (1.0 / 2 + v * (1.0 / 3 + v * (1.0 / 4 + v * (1.0 / 5 + v * (1.0 / 6))))));
+        const double v2 = v * v;
+        return v * ((1 + v * (1.0 / 2)) + v2 * ((1.0 / 3 + v * (1.0 / 4)) + v2 * (1.0 / 5 + v * (1.0 / 6))));
     }
     std::vector<Knot> knots_;
 };
@@ -61,21 +63,40 @@ class ExtinctionTable {
 // y^12 e^y / 13! <= 4^-12 e^(1/4) / 13! = 1.2e-17 (kExpm1RelativeError, rounded up); above it, libm.
 constexpr double kExpm1SeriesLimit = 0.25;
 constexpr double kExpm1RelativeError = 2e-17;
-// sum_{k=1}^{kTerms} x^k / k! with x = -y, by Horner on the coefficients 1/k! (kTerms <= 12).
+// sum_{k=1}^{K} x^k / k! with x = -y, K = 7 or 12, by Estrin's scheme (Knuth, TAOCP vol. 2, 4.6.4):
+// pairs c_j + c_(j+1) x combined with x^2, x^4, x^8. Written out: GCC at -O2 kept the Horner loop, whose
+// counter and branch were about a third of the series' instructions (callgrind), and the dependency chain
+// is about 5 multiply-adds instead of K. Rounding: every partial sum is dominated by its leading
+// coefficient (|x| <= 1/2), so the result keeps a few ulps like Horner's (tested against long double in
+// integrator_test).
 template <int kTerms> inline double expm1NegativeTaylor(double y) {
-    static_assert(kTerms >= 1 && kTerms <= 12, "coefficients");
-    static constexpr double kInverseFactorial[12] = {1.0,           1.0 / 2,        1.0 / 6,        1.0 / 24,
-                                                     1.0 / 120,     1.0 / 720,      1.0 / 5040,     1.0 / 40320,
-                                                     1.0 / 362880,  1.0 / 3628800,  1.0 / 39916800, 1.0 / 479001600};
-    const double x = -y;
-    double p = kInverseFactorial[kTerms - 1];
-    for (int k = kTerms - 2; k >= 0; --k) p = p * x + kInverseFactorial[k];
-    return p * x;
+    static_assert(kTerms == 7 || kTerms == 12, "the two orders the integrator uses");
+    constexpr double c0 = 1.0, c1 = 1.0 / 2, c2 = 1.0 / 6, c3 = 1.0 / 24, c4 = 1.0 / 120, c5 = 1.0 / 720,
+                     c6 = 1.0 / 5040, c7 = 1.0 / 40320, c8 = 1.0 / 362880, c9 = 1.0 / 3628800,
+                     c10 = 1.0 / 39916800, c11 = 1.0 / 479001600; // c_j = 1 / (j + 1)!
+    const double x = -y, x2 = x * x, x4 = x2 * x2;
+    const double q03 = (c0 + c1 * x) + x2 * (c2 + c3 * x);
+    if constexpr (kTerms == 7) {
+        return x * (q03 + x4 * ((c4 + c5 * x) + x2 * c6));
+    } else {
+        const double x8 = x4 * x4;
+        const double q47 = (c4 + c5 * x) + x2 * (c6 + c7 * x), q811 = (c8 + c9 * x) + x2 * (c10 + c11 * x);
+        return x * ((q03 + x4 * q47) + x8 * q811);
+    }
 }
 
 inline double expm1Negative(double y) {
     if (!(y <= kExpm1SeriesLimit)) return std::expm1(-y);
     return expm1NegativeTaylor<12>(y);
+}
+
+// e^-y - 1 for 0 <= y <= 2 kExpm1SeriesLimit = 1/2 without libm: u = e^(-y/2) - 1 by the series (same
+// relative bound kExpm1RelativeError, y/2 <= 1/4), then e^-y - 1 = (1 + u)^2 - 1 = u (2 + u); u < 0 < 2 + u,
+// so the product adds only rounding (a few ulps), no cancellation.
+constexpr double kExpm1HalvedLimit = 2 * kExpm1SeriesLimit;
+inline double expm1NegativeUpToHalf(double y) {
+    const double u = expm1NegativeTaylor<12>(0.5 * y);
+    return u * (2 + u);
 }
 
 } // namespace tetscan
