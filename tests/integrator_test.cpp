@@ -632,54 +632,47 @@ Real fastPathBound(int n, Real depth, Real nu, Real lambda) {
     return bound + std::exp(depth * pi2) * std::pow(Real(2), Real(-kM));
 }
 
-TEST(FastPath, AprioriBoundHoldsAtTheBoxCorners) {
-    // The boxes of accurate_integrator.cpp: D <= 1/4, r <= 1/32, nu' = 2 r / Gm <= 1/8 (n = 3), 1 (n = 4),
-    // 3 (n = 5). In the bound's variables lambda = 2 rho / (1 + rho) <= 2 r / (1 - r) and nu = |lambda| / Gm
-    // <= nu' / (1 - r). The bound grows with D, nu and lambda, so each corner bounds its box.
-    const Real depth = 0.25, r = 1.0L / 32, lambda = 2 * r / (1 - r);
+// One box of the fast path (accurate_integrator.cpp): optical depth <= depth, r <= rMax, and per Gauss rule
+// n the largest relative slope nu' it takes. In the bound's variables lambda = 2 rho / (1 + rho) <= 2 r / (1 - r)
+// and nu = |lambda| / Gm <= nu' / (1 - r). The bound grows with D, nu and lambda, so each corner bounds its
+// box: each rule's corner must be within half the budget, and one step beyond (`beyond`: a rule and the
+// next slope limit) over the whole budget, so the limits are not vacuous.
+struct RuleLimit {
+    int n;
+    Real slope;
+};
+void expectBoxCornersWithinBudget(const char *box, Real depth, Real r, std::initializer_list<RuleLimit> rules,
+                                  std::initializer_list<RuleLimit> beyond) {
+    const Real lambda = 2 * r / (1 - r);
     const Real absorbed = -std::expm1(-depth);
-    for (auto [n, slope] : {std::pair{3, 0.125L}, std::pair{4, 1.0L}, std::pair{5, 3.0L}}) {
-        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
-        std::printf("[ measured ] fast path n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
-                    double(bound));
-        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
+    for (const RuleLimit &rule : rules) {
+        const Real bound = fastPathBound(rule.n, depth, rule.slope / (1 - r), lambda) / absorbed;
+        std::printf("[ measured ] %s n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", box, rule.n,
+                    double(rule.slope), double(bound));
+        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << box << " n=" << rule.n;
     }
-    // The bound is not vacuous: one step beyond each box it exceeds the budget for the smaller rule.
-    EXPECT_GT(fastPathBound(3, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
-    EXPECT_GT(fastPathBound(4, depth, 3.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    for (const RuleLimit &rule : beyond)
+        EXPECT_GT(fastPathBound(rule.n, depth, rule.slope / (1 - r), lambda) / absorbed, kAccurateRelativeError)
+            << box << " n=" << rule.n << " beyond nu' = " << double(rule.slope);
+}
+
+TEST(FastPath, AprioriBoundHoldsAtTheBoxCorners) {
+    // The thin box: D <= 1/4, r <= 1/32, nu' <= 1/8 (n = 3), 1 (n = 4), 3 (n = 5).
+    expectBoxCornersWithinBudget("fast path", 0.25, 1.0L / 32, {{3, 0.125L}, {4, 1.0L}, {5, 3.0L}},
+                                 {{3, 1.0L}, {4, 3.0L}});
 }
 
 TEST(FastPath, DenseBoxAprioriBoundHoldsAtItsCorners) {
-    // The dense box: 1/32 < r <= 1/8, D <= 1/4; n = 4 up to nu' = 1/2, n = 5 up to nu' = 2. The corner
-    // r = 1/8 (lambda = 2/7) bounds the box for the same reason as above.
-    const Real depth = 0.25, r = 1.0L / 8, lambda = 2 * r / (1 - r);
-    const Real absorbed = -std::expm1(-depth);
-    for (auto [n, slope] : {std::pair{4, 0.5L}, std::pair{5, 2.0L}}) {
-        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
-        std::printf("[ measured ] dense box n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
-                    double(bound));
-        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
-    }
-    // Why n = 3 is not used in this box and why the limits sit where they do: one step further each bound
-    // is over the budget.
-    EXPECT_GT(fastPathBound(3, depth, 0.125L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
-    EXPECT_GT(fastPathBound(4, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
-    EXPECT_GT(fastPathBound(5, depth, 3.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    // The dense box: 1/32 < r <= 1/8, D <= 1/4; n = 4 up to nu' = 1/2, n = 5 up to nu' = 2. Beyond: why n = 3
+    // is not used in this box and why the limits sit where they do.
+    expectBoxCornersWithinBudget("dense box", 0.25, 1.0L / 8, {{4, 0.5L}, {5, 2.0L}},
+                                 {{3, 0.125L}, {4, 1.0L}, {5, 3.0L}});
 }
 
 TEST(FastPath, DeepBoxAprioriBoundHoldsAtItsCorners) {
     // The deep box: 1/4 < D <= 1/2, r <= 1/8; n = 4 up to nu' = 1/4, n = 5 up to nu' = 1.
-    const Real depth = 0.5, r = 1.0L / 8, lambda = 2 * r / (1 - r);
-    const Real absorbed = -std::expm1(-depth);
-    for (auto [n, slope] : {std::pair{4, 0.25L}, std::pair{5, 1.0L}}) {
-        const Real bound = fastPathBound(n, depth, slope / (1 - r), lambda) / absorbed;
-        std::printf("[ measured ] deep box n=%d, nu' <= %.3g: a-priori bound %.3g of A\n", n, double(slope),
-                    double(bound));
-        EXPECT_LE(bound, 0.5L * kAccurateRelativeError) << "n=" << n;
-    }
-    EXPECT_GT(fastPathBound(3, depth, 0.0625L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
-    EXPECT_GT(fastPathBound(4, depth, 1.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
-    EXPECT_GT(fastPathBound(5, depth, 2.0L / (1 - r), lambda) / absorbed, kAccurateRelativeError);
+    expectBoxCornersWithinBudget("deep box", 0.5, 1.0L / 8, {{4, 0.25L}, {5, 1.0L}},
+                                 {{3, 0.0625L}, {4, 1.0L}, {5, 2.0L}});
 }
 
 // A segment of the ramp map a(s) = s (unit distance 1) with mid-opacity am, half-change h (signed: h < 0
