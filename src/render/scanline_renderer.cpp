@@ -57,6 +57,15 @@ inline uint64_t tetHash(int32_t tet) {
     return h ^ (h >> 31);
 }
 
+// How many active triangles ahead of the one being spanned are prefetched: enough to cover a memory
+// latency (~100 ns) with the ~20 ns one triangle takes, few enough that the lines are still in L1.
+constexpr size_t kPrefetchAhead = 6;
+
+inline void prefetch(const ScreenTriangle &st) {
+    const char *p = reinterpret_cast<const char *>(&st);
+    for (size_t offset = 0; offset < sizeof(ScreenTriangle); offset += 64) __builtin_prefetch(p + offset);
+}
+
 // More crossings than this starting at one pixel are sorted and merged rather than inserted one by one:
 // insertion costs O(n) each, a sort and merge O(q log q + n); below a few dozen insertion is faster.
 constexpr size_t kMergeAbove = 32;
@@ -259,19 +268,22 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
         for (uint32_t k = b.bucketStart[r]; k < b.bucketStart[r + 1]; ++k) active.push_back(b.byRow[k]);
-        size_t keep = 0;
-        for (uint32_t id : active)
-            if (b.screen[id].rowEnd > j) active[keep++] = id;
-        active.resize(keep);
         b.progress->advance();
         if (active.empty()) continue;
 
-        // x-spans of the active triangles on this scanline.
+        // x-spans of the active triangles on this scanline, in the same pass as dropping those that ended.
+        // A row's triangles are scattered over the screen array (face order), so the loop is bound by cache
+        // misses: each triangle is prefetched a few iterations ahead.
         const double v = 1.0 - (2.0 * j + 1.0) / height;
         const double py = j + 0.5;
         spans.clear();
-        for (uint32_t id : active) {
+        size_t keep = 0;
+        for (size_t a = 0; a < active.size(); ++a) {
+            if (a + kPrefetchAhead < active.size()) prefetch(b.screen[active[a + kPrefetchAhead]]);
+            const uint32_t id = active[a];
             const ScreenTriangle &st = b.screen[id];
+            if (st.rowEnd <= j) continue;
+            active[keep++] = id;
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
             Span sp;
@@ -297,6 +309,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             spans.push_back(sp);
             stats.fragments += uint64_t(last - first + 1);
         }
+        active.resize(keep);
         stats.spans += spans.size();
         if (spans.empty()) continue;
 
