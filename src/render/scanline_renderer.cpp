@@ -340,17 +340,12 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             // Intra-scanline coherence: delete the spans that ended, insert those that start here,
             // recompute each crossing from fixed origins, then restore the order by insertion sort.
             const double u = (2.0 * i + 1.0) / width - 1.0;
-            size_t n = 0;
-            for (size_t k = 0; k < zlist.size(); ++k)
-                if (spans[zlist[k].span].last >= i) zlist[n++] = zlist[k];
-            zlist.resize(n);
-            while (nextSpan < spanOrder.size() && spans[spanOrder[nextSpan]].first == i) {
-                const uint32_t id = spanOrder[nextSpan++];
-                zlist.push_back({0.0, 0.0, spans[id].faceId, id});
-            }
             const double px = i + 0.5;
-            for (Crossing &c : zlist) {
-                const Span &sp = spans[c.span];
+            // One pass per crossing: its depth and scalar, and the order-independent sums of the chain check
+            // (boundary crossings and tet-hash steps; docs/design.md), taken while its span is at hand.
+            size_t boundaryCrossings = 0;
+            uint64_t chainSum = 0;
+            auto place = [&](Crossing &c, const Span &sp) {
                 double w[3];
                 for (int k = 0; k < 3; ++k) {
                     const double wk = sp.edgeRow[k] + sp.edgePerX[k] * px;
@@ -362,6 +357,23 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                                          : (sp.depth[0] + sp.depth[1] + sp.depth[2]) / 3;
                 c.t = t;
                 c.s = sp.sB + sp.sBu * u + t * (sp.sT + sp.sTu * u);
+                boundaryCrossings += sp.boundary ? 1 : 0;
+                chainSum += sp.chainStep;
+            };
+            size_t n = 0;
+            for (size_t k = 0; k < zlist.size(); ++k) {
+                Crossing c = zlist[k];
+                const Span &sp = spans[c.span];
+                if (sp.last < i) continue; // its span ended
+                place(c, sp);
+                zlist[n++] = c;
+            }
+            zlist.resize(n);
+            while (nextSpan < spanOrder.size() && spans[spanOrder[nextSpan]].first == i) {
+                const uint32_t id = spanOrder[nextSpan++];
+                Crossing c{0.0, 0.0, spans[id].faceId, id};
+                place(c, spans[id]);
+                zlist.push_back(c);
             }
             // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
             // order barely changes. Those starting here are sorted apart and merged when there are many (a
@@ -385,7 +397,11 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             // Crossings nearer than the near plane (in front of the orthographic eye plane) are not seen: a
             // prefix of the sorted list, so the rest of the chain stays whole.
             size_t seen = 0;
-            while (seen < zlist.size() && zlist[seen].t < nearDepth) ++seen;
+            for (; seen < zlist.size() && zlist[seen].t < nearDepth; ++seen) {
+                const Span &sp = spans[zlist[seen].span]; // not seen: out of the chain sums
+                boundaryCrossings -= sp.boundary ? 1 : 0;
+                chainSum -= sp.chainStep;
+            }
             if (seen == zlist.size()) continue;
             ++stats.pixels;
 
@@ -402,13 +418,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             // Inside or outside is decided by the parity of boundary crossings, which the watertight
             // coverage rule counts exactly: the eye is inside iff the ray crosses the boundary an odd number
             // of times. The tet chain (from -> to) serves cell values and the consistency check.
-            size_t boundaryCrossings = 0;
-            uint64_t chainSum = 0;
-            for (size_t k = 0; k < m; ++k) {
-                const Span &sp = spans[z[k].span];
-                boundaryCrossings += sp.boundary ? 1 : 0;
-                chainSum += sp.chainStep;
-            }
             bool inside = (boundaryCrossings & 1) != 0;
             const int32_t start = inside ? spans[z[0].span].fromTet : kOutside;
             // A consistent crossing set telescopes: sum of h(to) - h(from) = h(last) - h(start) = -h(start).
