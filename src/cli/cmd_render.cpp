@@ -201,7 +201,7 @@ int runRender(const RenderOptions &o) {
         facts.scene = sceneJson(scene);
         // Faces of tetrahedra the transfer function makes transparent go before distribution and estimate.
         triangles = o.noCulling ? std::move(setup.triangles)
-                                : cullByOpacity(setup.triangles, setup.ranges, *scene.tf, &facts.culled);
+                                : cullByOpacity(std::move(setup.triangles), setup.ranges, *scene.tf, &facts.culled);
         facts.triangles = triangles.size();
     });
     const double tSetup = wallSeconds();

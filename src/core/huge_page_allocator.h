@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <sys/mman.h>
+#include <vector>
 
 namespace tetscan {
 
@@ -32,5 +34,15 @@ template <typename T> struct HugePageAllocator {
     template <typename U> bool operator==(const HugePageAllocator<U> &) const { return true; }
     template <typename U> bool operator!=(const HugePageAllocator<U> &) const { return false; }
 };
+
+// The same request for a plain std::vector's storage, for arrays that cross interfaces as std::vector:
+// call it after reserve() and before the elements are first written (the pages are not faulted in yet).
+// Covers the whole pages inside the buffer; advisory, and a no-op for small buffers.
+template <typename T> void adviseHugePages(const std::vector<T> &v) {
+    constexpr uintptr_t kPage = 4096;
+    const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kPage - 1) & ~(kPage - 1);
+    const uintptr_t end = (reinterpret_cast<uintptr_t>(v.data()) + v.capacity() * sizeof(T)) & ~(kPage - 1);
+    if (end >= begin + HugePageAllocator<T>::kHugePage) madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
+}
 
 } // namespace tetscan

@@ -39,7 +39,7 @@ double maxOpacityOn(const TransferFunction &tf, double lo, double hi) {
     return m;
 }
 
-std::vector<RenderTriangle> cullByOpacity(const std::vector<RenderTriangle> &all, const TetScalarRanges &ranges,
+std::vector<RenderTriangle> cullByOpacity(std::vector<RenderTriangle> faces, const TetScalarRanges &ranges,
                                           const TransferFunction &tf, CullCounts *counts) {
     const size_t n = ranges.lo.size();
     std::vector<char> visible(n);
@@ -52,31 +52,32 @@ std::vector<RenderTriangle> cullByOpacity(const std::vector<RenderTriangle> &all
         TETSCAN_CHECK(tet == kOutside || size_t(tet) < n);
         return tet != kOutside && visible[size_t(tet)];
     };
-    std::vector<RenderTriangle> out;
-    out.reserve(all.size());
-    for (const RenderTriangle &tri : all) {
+    // In place (the faces were taken by value: a caller that moves them in pays no copy of ~170 bytes per face).
+    size_t kept = 0;
+    for (size_t i = 0; i < faces.size(); ++i) {
+        RenderTriangle tri = faces[i];
         const bool above = seen(tri.tetAbove), below = seen(tri.tetBelow);
         if (!above && !below) {
             ++c.facesDropped;
             continue;
         }
-        RenderTriangle kept = tri;
-        if (!above && kept.tetAbove != kOutside) {
-            kept.tetAbove = kOutside;
-            kept.cellAbove = 0;
-            kept.gradAbove = Vec3{0, 0, 0};
+        if (!above && tri.tetAbove != kOutside) {
+            tri.tetAbove = kOutside;
+            tri.cellAbove = 0;
+            tri.gradAbove = Vec3{0, 0, 0};
             ++c.facesMadeBoundary;
         }
-        if (!below && kept.tetBelow != kOutside) {
-            kept.tetBelow = kOutside;
-            kept.cellBelow = 0;
-            kept.gradBelow = Vec3{0, 0, 0};
+        if (!below && tri.tetBelow != kOutside) {
+            tri.tetBelow = kOutside;
+            tri.cellBelow = 0;
+            tri.gradBelow = Vec3{0, 0, 0};
             ++c.facesMadeBoundary;
         }
-        out.push_back(kept);
+        faces[kept++] = tri;
     }
+    faces.resize(kept);
     if (counts) *counts = c;
-    return out;
+    return faces;
 }
 
 } // namespace tetscan

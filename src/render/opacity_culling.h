@@ -38,9 +38,9 @@ struct CullCounts {
     size_t facesMadeBoundary = 0; // faces between a visible and a culled tetrahedron
 };
 
-// The faces of `all` that border at least one tetrahedron with non-zero opacity somewhere in its range,
+// The faces of `faces` that border at least one tetrahedron with non-zero opacity somewhere in its range,
 // with culled sides marked kOutside (order kept). `counts` may be null.
-std::vector<RenderTriangle> cullByOpacity(const std::vector<RenderTriangle> &all, const TetScalarRanges &ranges,
+std::vector<RenderTriangle> cullByOpacity(std::vector<RenderTriangle> faces, const TetScalarRanges &ranges,
                                           const TransferFunction &tf, CullCounts *counts = nullptr);
 
 } // namespace tetscan

@@ -1,5 +1,7 @@
 #include "render/render_triangle.h"
 
+#include "core/huge_page_allocator.h"
+
 namespace tetscan {
 
 namespace {
@@ -22,9 +24,11 @@ Vec3 tetGradient(const TetMesh &mesh, const std::vector<double> &values, int32_t
 std::vector<RenderTriangle> buildRenderTriangles(const TetMesh &mesh, const FaceTable &faces,
                                                  const ScalarBinding &scalar) {
     const bool pointData = scalar.association == FieldAssociation::Point;
-    std::vector<RenderTriangle> out(faces.size());
+    std::vector<RenderTriangle> out;
+    out.reserve(faces.size());
+    adviseHugePages(out); // ~170 bytes per face, first touched below
     for (size_t f = 0; f < faces.size(); ++f) {
-        RenderTriangle &r = out[f];
+        RenderTriangle r{};
         for (int k = 0; k < 3; ++k) {
             const Index v = faces.vertices[f][size_t(k)];
             r.p[k] = mesh.position(v);
@@ -40,6 +44,7 @@ std::vector<RenderTriangle> buildRenderTriangles(const TetMesh &mesh, const Face
             if (r.tetBelow != kOutside) r.cellBelow = scalar.values[size_t(r.tetBelow)];
         }
         r.faceId = uint32_t(f);
+        out.push_back(r);
     }
     return out;
 }
