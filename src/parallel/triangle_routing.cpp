@@ -31,7 +31,7 @@ void centres(double lo, double hi, int n, int &first, int &last) {
 
 bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes) {
     ScreenTriangle st;
-    if (!setup.setup(tri, st)) return false;
+    if (!setup.bounds(tri, st)) return false;
     // The renderer's own candidate pixels (coverage is exact inside them and empty outside), so a rank
     // holds every face that can cover a centre of its region; they include one pixel of margin.
     FaceBoxes b;

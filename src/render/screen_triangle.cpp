@@ -130,12 +130,13 @@ bool candidatePixels(double lo, double hi, int n, int &begin, int &end) {
 
 } // namespace
 
-bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
+bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Camera &cam = camera_;
     double z[3];
     int inFront = 0;
     for (int k = 0; k < 3; ++k) {
         z[k] = rays_.depth(tri.p[k]);
+        st.depth[k] = z[k];
         inFront += z[k] >= nearDepth_ ? 1 : 0;
     }
     if (inFront == 0) return false;
@@ -159,13 +160,16 @@ bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
         if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])));
     }
     if (!candidatePixels(st.yMin, st.yMax, cam.height(), st.rowBegin, st.rowEnd)) return false;
-    if (!candidatePixels(st.xMin, st.xMax, cam.width(), st.colBegin, st.colEnd)) return false;
+    return candidatePixels(st.xMin, st.xMax, cam.width(), st.colBegin, st.colEnd);
+}
 
+bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
+    if (!bounds(tri, st)) return false;
+    const Camera &cam = camera_;
     for (int k = 0; k < 3; ++k) {
         EdgeFunction e = rays_.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
         if (st.orientation < 0) e.a = -e.a, e.b = -e.b, e.c = -e.c;
         st.edge[k] = e;
-        st.depth[k] = z[k];
     }
     st.source = &tri;
     st.rays = &rays_;

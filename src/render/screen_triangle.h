@@ -72,6 +72,10 @@ class TriangleSetup {
     // False (leaving `out` unspecified) when the face cannot cover a pixel centre: seen edge-on, behind the
     // near plane, or outside the image.
     bool setup(const RenderTriangle &tri, ScreenTriangle &out) const;
+    // Only what decides whether and where the face can cover pixels (the same answer as setup): the
+    // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
+    // and routing, which need no edge functions.
+    bool bounds(const RenderTriangle &tri, ScreenTriangle &out) const;
     const PixelRays &rays() const { return rays_; }
     // Crossings nearer than this (ray parameter) are not seen: 1e-9 of the scene radius in perspective, the
     // eye plane (0) in orthographic. The renderer drops them per ray, which keeps the rest of a chain whole.
