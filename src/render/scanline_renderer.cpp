@@ -66,6 +66,27 @@ inline void prefetch(const ScreenTriangle &st) {
     for (size_t offset = 0; offset < sizeof(ScreenTriangle); offset += 64) __builtin_prefetch(p + offset);
 }
 
+// Runs fn(w) for w = 0 .. threads - 1, w = 0 on the calling thread, and returns the CPU time of the others.
+template <class F>
+double runOnThreads(int threads, F &&fn) {
+    std::vector<double> cpu(size_t(threads), 0.0);
+    auto worker = [&](int w) {
+        const double c0 = threadCpuSeconds();
+        fn(w);
+        cpu[size_t(w)] = threadCpuSeconds() - c0;
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
+    worker(0);
+    for (std::thread &t : pool) t.join();
+    double others = 0;
+    for (int w = 1; w < threads; ++w) others += cpu[size_t(w)];
+    return others;
+}
+
+// Below this many faces per thread the set-up runs on one thread (starting threads costs more).
+constexpr size_t kSetupFacesPerThread = 4096;
+
 // More crossings than this starting at one pixel are sorted and merged rather than inserted one by one:
 // insertion costs O(n) each, a sort and merge O(q log q + n); below a few dozen insertion is faster.
 constexpr size_t kMergeAbove = 32;
@@ -130,19 +151,21 @@ RenderStats ScanlineRenderer::renderTile(const std::vector<RenderTriangle> &tria
     return renderInto(triangles, region, tile, region.x0, region.y0, showProgress);
 }
 
-// The projected triangles of a region, each in the y-bucket of its first row (counting sort, stable).
+// The set-up triangles of a region, each in the y-bucket of its first row (counting sort, stable). They
+// are stored in parts, one per set-up thread (contiguous ranges of the faces, in face order), and the
+// buckets and active lists point into them.
 struct ScanlineRenderer::Buckets {
     Region region;
-    std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>> screen;
+    std::vector<std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>>> parts;
     std::vector<uint32_t> bucketStart; // triangles first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
-    std::vector<uint32_t> byRow;
+    std::vector<const ScreenTriangle *> byRow;
     Progress *progress = nullptr;
 };
 
 // A strip of rows [y0, y1) rendered by one task, with the active list of its first row.
 struct ScanlineRenderer::Strip {
     int y0 = 0, y1 = 0;
-    std::vector<uint32_t> active;
+    std::vector<const ScreenTriangle *> active;
     RenderStats stats;
 };
 
@@ -162,19 +185,28 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     // region if its candidate rows and columns meet the region.
     Buckets b;
     b.region = region;
-    b.screen.reserve(triangles.size());
     b.bucketStart.assign(size_t(rows) + 1, 0);
-    {
+    const int threads = options_.threads;
+    const int setupThreads = int(std::min<size_t>(size_t(threads), std::max<size_t>(triangles.size() / kSetupFacesPerThread, 1)));
+    b.parts.resize(size_t(setupThreads));
+    const double setupWorkerCpu = runOnThreads(setupThreads, [&](int w) {
+        const size_t begin = triangles.size() * size_t(w) / size_t(setupThreads);
+        const size_t end = triangles.size() * size_t(w + 1) / size_t(setupThreads);
+        auto &part = b.parts[size_t(w)];
+        part.reserve(end - begin);
         ScreenTriangle st;
-        for (const RenderTriangle &tri : triangles) {
-            if (!setup_.setup(tri, st)) continue;
+        for (size_t i = begin; i < end; ++i) {
+            if (!setup_.setup(triangles[i], st)) continue;
             if (st.rowEnd <= region.y0 || st.rowBegin >= region.y1) continue;
             if (st.colEnd <= region.x0 || st.colBegin >= region.x1) continue;
-            b.screen.push_back(st);
+            part.push_back(st);
         }
-        for (const ScreenTriangle &st2 : b.screen) ++b.bucketStart[size_t(std::max(st2.rowBegin, region.y0) - region.y0)];
+    });
+    auto bucketOf = [&](const ScreenTriangle &st) { return size_t(std::max(st.rowBegin, region.y0) - region.y0); };
+    for (const auto &part : b.parts) {
+        for (const ScreenTriangle &st : part) ++b.bucketStart[bucketOf(st)];
+        stats.triangles += part.size();
     }
-    stats.triangles = b.screen.size();
     {
         uint32_t sum = 0;
         for (auto &c : b.bucketStart) {
@@ -182,20 +214,19 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             c = sum;
             sum += count;
         }
-        b.byRow.resize(b.screen.size());
+        b.byRow.resize(stats.triangles);
         std::vector<uint32_t> fill(b.bucketStart.begin(), b.bucketStart.end() - 1);
-        for (uint32_t i = 0; i < b.screen.size(); ++i)
-            b.byRow[fill[size_t(std::max(b.screen[i].rowBegin, region.y0) - region.y0)]++] = i;
+        for (const auto &part : b.parts)
+            for (const ScreenTriangle &st : part) b.byRow[fill[bucketOf(st)]++] = &st;
     }
-    stats.setupCpuSeconds = threadCpuSeconds() - cpu0;
+    stats.setupCpuSeconds = threadCpuSeconds() - cpu0 + setupWorkerCpu;
 
     // Strips of rows, several per thread so that uneven rows even out. Each strip starts from the active
     // list of its first row, taken from one sweep of the inter-scanline update (cheap: no spans).
-    const int threads = options_.threads;
     const int stripCount = threads == 1 ? 1 : std::min(rows, threads * 16);
     std::vector<Strip> strips(static_cast<size_t>(stripCount));
     {
-        std::vector<uint32_t> active;
+        std::vector<const ScreenTriangle *> active;
         int row = region.y0;
         for (int k = 0; k < stripCount; ++k) {
             Strip &s = strips[size_t(k)];
@@ -205,8 +236,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
                 const size_t r = size_t(row - region.y0);
                 for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);
                 size_t keep = 0;
-                for (uint32_t id : active)
-                    if (b.screen[id].rowEnd > row + 1) active[keep++] = id;
+                for (const ScreenTriangle *st : active)
+                    if (st->rowEnd > row + 1) active[keep++] = st;
                 active.resize(keep);
             }
             s.active = active;
@@ -215,25 +246,12 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
 
     Progress progress("render", uint64_t(rows), showProgress);
     b.progress = &progress;
-    double workerCpu = 0; // CPU time of the threads other than this one
-    if (threads == 1) {
-        renderStrip(b, strips[0], image, originX, originY);
-    } else {
-        // Strips are taken in turn from a shared counter; which thread renders which strip cannot change a
-        // pixel (each is computed from fixed origins), so the image is the same bits for any thread count.
-        std::atomic<size_t> next{0};
-        std::vector<double> cpu(size_t(threads), 0.0);
-        auto worker = [&](int w) {
-            const double c0 = threadCpuSeconds();
-            for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], image, originX, originY);
-            cpu[size_t(w)] = threadCpuSeconds() - c0;
-        };
-        std::vector<std::thread> pool;
-        for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
-        worker(0);
-        for (std::thread &t : pool) t.join();
-        for (int w = 1; w < threads; ++w) workerCpu += cpu[size_t(w)];
-    }
+    // Strips are taken in turn from a shared counter; which thread renders which strip cannot change a
+    // pixel (each is computed from fixed origins), so the image is the same bits for any thread count.
+    std::atomic<size_t> next{0};
+    const double workerCpu = setupWorkerCpu + runOnThreads(threads, [&](int) {
+        for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], image, originX, originY);
+    });
     progress.finish();
     for (const Strip &s : strips) {
         stats.spans += s.stats.spans;
@@ -257,7 +275,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
     const double terminateBelow = options_.terminationTransmittance;
     const double nearDepth = setup_.nearDepth();
     RenderStats &stats = strip.stats;
-    std::vector<uint32_t> &active = strip.active;
+    std::vector<const ScreenTriangle *> &active = strip.active;
     std::vector<Span> spans;
     std::vector<uint32_t> spanOrder; // spans bucket-sorted by left end
     std::vector<uint32_t> xBucket(size_t(cols) + 1);
@@ -279,11 +297,10 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
         spans.clear();
         size_t keep = 0;
         for (size_t a = 0; a < active.size(); ++a) {
-            if (a + kPrefetchAhead < active.size()) prefetch(b.screen[active[a + kPrefetchAhead]]);
-            const uint32_t id = active[a];
-            const ScreenTriangle &st = b.screen[id];
+            if (a + kPrefetchAhead < active.size()) prefetch(*active[a + kPrefetchAhead]);
+            const ScreenTriangle &st = *active[a];
             if (st.rowEnd <= j) continue;
-            active[keep++] = id;
+            active[keep++] = &st;
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
             Span sp;
