@@ -12,6 +12,17 @@
 
 namespace tetscan {
 
+// Asks for transparent huge pages on [p, p + bytes) (page-aligned), then faults the range in with one call:
+// where the kernel cannot give huge pages (fragmented memory), tens of thousands of separate first-touch
+// faults cost ~0.2 s per 100 MB in a VM, one populate call a fraction of that. Both are advisory: kernels
+// without them (MADV_POPULATE_WRITE is Linux 5.14) leave the pages to be faulted on first touch.
+inline void adviseAndPopulate(void *p, size_t bytes) {
+    madvise(p, bytes, MADV_HUGEPAGE);
+#ifdef MADV_POPULATE_WRITE
+    madvise(p, bytes, MADV_POPULATE_WRITE);
+#endif
+}
+
 template <typename T> struct HugePageAllocator {
     using value_type = T;
     static constexpr size_t kHugePage = size_t(2) << 20;
@@ -24,7 +35,7 @@ template <typename T> struct HugePageAllocator {
         const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
         void *p = std::aligned_alloc(kHugePage, rounded);
         if (!p) throw std::bad_alloc();
-        madvise(p, rounded, MADV_HUGEPAGE); // advisory: ignored where unsupported
+        adviseAndPopulate(p, rounded);
         return static_cast<T *>(p);
     }
     void deallocate(T *p, size_t n) {
@@ -42,7 +53,7 @@ template <typename T> void adviseHugePages(const std::vector<T> &v) {
     constexpr uintptr_t kPage = 4096;
     const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kPage - 1) & ~(kPage - 1);
     const uintptr_t end = (reinterpret_cast<uintptr_t>(v.data()) + v.capacity() * sizeof(T)) & ~(kPage - 1);
-    if (end >= begin + HugePageAllocator<T>::kHugePage) madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
+    if (end >= begin + HugePageAllocator<T>::kHugePage) adviseAndPopulate(reinterpret_cast<void *>(begin), end - begin);
 }
 
 } // namespace tetscan
