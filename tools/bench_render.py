@@ -84,6 +84,9 @@ def main():
             entry["pixels"] = runs[0]["per_rank"][0]["pixels"]
             entry["by_threads"].append({
                 "threads": threads, "render_s_median": render_s, "render_cpu_s_median": cpu_s,
+                # Every frame and the best: on a shared VM the spread is up to 1.5x between frames.
+                "render_s_frames": [r["phases_s"]["render"] for r in runs],
+                "render_s_min": min(r["phases_s"]["render"] for r in runs),
                 "total_s_median": statistics.median(r["phases_s"]["total"] for r in runs),
                 "fragments_per_second": fragments / render_s if render_s > 0 else 0,
                 # CPU time summed over the threads: the work rate of one core.
@@ -96,6 +99,7 @@ def main():
             entry["vtk"] = v
             for b in entry["by_threads"]:
                 b["speedup_vs_vtk"] = v["median_s"] / b["render_s_median"] if b["render_s_median"] > 0 else None
+                b["speedup_vs_vtk_best"] = min(v["frames_s"]) / b["render_s_min"] if b["render_s_min"] > 0 else None
         results.append(entry)
         print(json.dumps(entry), file=sys.stderr)
     report = {"mesh": args.mesh, "size": args.size, "integrator": args.integrator, "frames": args.frames,
