@@ -16,6 +16,7 @@
 #include "render/scanline_renderer.h"
 #include "scene/integrator.h"
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -188,7 +189,8 @@ inline FuzzRenderCase decodeFuzzRenderCase(std::string_view input) {
 // pixel within kFuzzOracleTolerance of the oracle's ray, or of one of its four rays shifted by
 // (+-kTieShiftX, +-kTieShiftY) pixels: production promises the crossings of *some* slightly shifted ray where
 // a ray is a tie (exactly through an edge or in a face plane, where cell data jump; docs/design.md). A
-// shift that small moves the integral by far less than the tolerance except at such a jump.
+// shift that small moves the integral by far less than the tolerance except at such a jump; at a proven
+// jump (the shifted rays disagree) production must lie within the range of their values.
 inline FuzzResult fuzzRender(std::string_view input) {
     const FuzzRenderCase c = decodeFuzzRenderCase(input);
     const Scene &scene = c.scene;
@@ -212,13 +214,17 @@ inline FuzzResult fuzzRender(std::string_view input) {
     if (stats.brokenChains != 0)
         fuzzFail("render", std::to_string(stats.brokenChains) + " broken tet chains (" + c.description + ")");
     if (oracle.width != w || oracle.height != h) fuzzFail("render", "the oracle image has the wrong size");
-    // The largest channel difference between production's pixel and the oracle's ray through (px, py).
-    auto differenceAt = [&](int i, int j, double px, double py) {
+    // The oracle's value (rounded to float like an image) of the ray through (px, py).
+    auto oracleAt = [&](double px, double py) {
         if (!shiftedOracle) shiftedOracle = std::make_unique<OracleRenderer>(scene.mesh, scene.scalar, *scene.tf, *scene.camera);
-        const OraclePixel o = shiftedOracle->traceRay(scene.camera->rayAt(px, py));
-        double d = 0;
-        for (int ch = 0; ch < 4; ++ch) d = std::max(d, std::fabs(double(production.pixel(i, j)[ch]) - double(float(o.rgba[ch]))));
-        return d;
+        std::array<double, 4> v{};
+        try {
+            const OraclePixel o = shiftedOracle->traceRay(scene.camera->rayAt(px, py));
+            for (int ch = 0; ch < 4; ++ch) v[size_t(ch)] = double(float(o.rgba[ch]));
+        } catch (const std::exception &e) {
+            fuzzFail("render", std::string("the oracle threw (") + c.description + "): " + e.what());
+        }
+        return v;
     };
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
@@ -233,19 +239,39 @@ inline FuzzResult fuzzRender(std::string_view input) {
                 within = within && std::fabs(p - o) <= kFuzzOracleTolerance;
             }
             if (within) continue;
+            // The four tie-shifted rays: production must match one, or, where they differ among themselves by
+            // more than the tolerance (the integral jumps within 1e-7 pixel: a proven tie), lie within the
+            // range of their values. Production's exact ray is within that distance, and for a ray nearly
+            // parallel to a face its crossing sweeps along the whole chord as the ray moves by less than the
+            // double resolution of a pixel coordinate, so any value between is a ray of the shift's range
+            // that no double-precision ray can reproduce (docs/fuzzing.md).
             double nearest = INFINITY;
+            std::array<double, 4> lo, hi;
+            lo.fill(INFINITY);
+            hi.fill(-INFINITY);
             for (double sx : {1.0, -1.0})
-                for (double sy : {1.0, -1.0})
-                    try {
-                        nearest = std::min(nearest, differenceAt(i, j, i + 0.5 + sx * kTieShiftX, j + 0.5 + sy * kTieShiftY));
-                    } catch (const std::exception &e) {
-                        fuzzFail("render", std::string("the oracle threw (") + c.description + "): " + e.what());
+                for (double sy : {1.0, -1.0}) {
+                    const std::array<double, 4> v = oracleAt(i + 0.5 + sx * kTieShiftX, j + 0.5 + sy * kTieShiftY);
+                    double d = 0;
+                    for (int ch = 0; ch < 4; ++ch) {
+                        d = std::max(d, std::fabs(double(production.pixel(i, j)[ch]) - v[size_t(ch)]));
+                        lo[size_t(ch)] = std::min(lo[size_t(ch)], v[size_t(ch)]);
+                        hi[size_t(ch)] = std::max(hi[size_t(ch)], v[size_t(ch)]);
                     }
-            if (!(nearest <= kFuzzOracleTolerance))
-                fuzzFail("render", "production differs from the oracle's ray and from all four tie-shifted rays, the nearest by " +
-                                       std::to_string(nearest) + ", at pixel (" + std::to_string(i) + ", " +
-                                       std::to_string(j) + "); misordered rays " + std::to_string(stats.misordered) +
-                                       " (" + c.description + ")");
+                    nearest = std::min(nearest, d);
+                }
+            if (nearest <= kFuzzOracleTolerance) continue;
+            bool tie = false, inRange = true;
+            for (int ch = 0; ch < 4; ++ch) {
+                const double p = production.pixel(i, j)[ch];
+                tie = tie || hi[size_t(ch)] - lo[size_t(ch)] > kFuzzOracleTolerance;
+                inRange = inRange && p >= lo[size_t(ch)] - kFuzzOracleTolerance && p <= hi[size_t(ch)] + kFuzzOracleTolerance;
+            }
+            if (tie && inRange) continue;
+            fuzzFail("render", "production differs from the oracle's ray and from all four tie-shifted rays, the nearest by " +
+                                   std::to_string(nearest) + (tie ? ", and lies outside the range of their values" : "") +
+                                   ", at pixel (" + std::to_string(i) + ", " + std::to_string(j) + "); misordered rays " +
+                                   std::to_string(stats.misordered) + " (" + c.description + ")");
         }
     return {FuzzOutcome::Accepted, std::to_string(stats.fragments) + " fragments"};
 }

@@ -67,6 +67,7 @@ TEST(CliRender, BadSceneInputIsRejectedWithMessageAndExitCode) {
         {R"({"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0],"fov_y_deg":0})", "", 1, "fov_y_deg must lie in (0, 180)"},
         {R"({"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0],"projection":"fisheye"})", "", 1, "\"projection\" must be"},
         {R"({"eye":[0,0],"target":[0,0,0]})", "", 1, "\"eye\" must be an array of 3 numbers"},
+        {R"({"eye":[1e95,0,0],"target":[0,0,0],"up":[0,1,0]})", "", 2, "the eye has a coordinate beyond +-1e+90"},
         {"", "--size 0x10", 2, "--size 0x10 is outside"},
         {"", "--size 100000x100000", 2, "is outside 1x1 .. 65536x65536"},
         {"", "--size big", 2, "--size must look like 512x512"},
@@ -117,6 +118,36 @@ TEST(CliRender, NonFiniteFieldIsRejected) {
     const auto r = runTetscan("render " + q(path) + " -o " + q(test::tempDir() + "/o.png") + " --size 8x8");
     EXPECT_EQ(r.exitCode, 1) << r.err;
     EXPECT_NE(r.err.find("not finite at vertex 3"), std::string::npos) << r.err;
+}
+
+// The exact coverage predicates have a stated range (render/frame_setup.cpp): beyond it a clean error, not a
+// wrong image.
+TEST(CliRender, CoordinatesBeyondTheExactPredicateRangeAreRejected) {
+    {
+        TetMesh mesh = cubeGrid(1, 1, 1);
+        mesh.x[2] = 3e90;
+        const std::string path = test::tempDir() + "/huge.vtk";
+        writeVtkLegacy(mesh, path);
+        const auto r = runTetscan("render " + q(path) + " -o " + q(test::tempDir() + "/o.png") + " --size 8x8");
+        EXPECT_EQ(r.exitCode, 1) << r.err;
+        EXPECT_NE(r.err.find("huge.vtk: vertex 2 has a coordinate beyond +-1e+90"), std::string::npos) << r.err;
+    }
+    {
+        const TetMesh mesh = scaled(cubeGrid(1, 1, 1), 1e-95);
+        const std::string path = test::tempDir() + "/tiny.vtk";
+        writeVtkLegacy(mesh, path);
+        const auto r = runTetscan("render " + q(path) + " -o " + q(test::tempDir() + "/o.png") + " --size 8x8");
+        EXPECT_EQ(r.exitCode, 1) << r.err;
+        EXPECT_NE(r.err.find("tiny.vtk: the mesh is 1.73e-95 across, below 1e-90"), std::string::npos) << r.err;
+    }
+    {
+        // Just inside the range renders.
+        const TetMesh mesh = scaled(cubeGrid(1, 1, 1), 1e89);
+        const std::string path = test::tempDir() + "/large.vtk";
+        writeVtkLegacy(mesh, path);
+        const auto r = runTetscan("render " + q(path) + " -o " + q(test::tempDir() + "/o.png") + " --size 8x8");
+        EXPECT_EQ(r.exitCode, 0) << r.err;
+    }
 }
 
 TEST(CliRender, MissingMeshIsAnInputError) {
