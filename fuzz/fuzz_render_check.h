@@ -28,6 +28,10 @@ namespace tetscan {
 // and the oracle is within about 1e-7 of it (docs/oracle.md), so 1e-4 against the oracle is the promise
 // itself; tests/oracle_comparison_test.cpp uses the same bound.
 constexpr double kFuzzOracleTolerance = 1e-4;
+// Rays in a ring around a pixel centre the check tries where a ray is a tie: 15 degrees apart, finer than the
+// wedges of the tets around an edge of any mesh the decoder builds (at least 30 degrees in a 6-split grid
+// seen along its main diagonal, the thinnest case).
+constexpr int kRingRays = 24;
 
 // Reads the input front to back; past its end every read is zero, so truncation keeps a valid decoding.
 class FuzzByteDecoder {
@@ -239,27 +243,36 @@ inline FuzzResult fuzzRender(std::string_view input) {
                 within = within && std::fabs(p - o) <= kFuzzOracleTolerance;
             }
             if (within) continue;
-            // The four tie-shifted rays: production must match one, or, where they differ among themselves by
-            // more than the tolerance (the integral jumps within 1e-7 pixel: a proven tie), lie within the
-            // range of their values. Production's exact ray is within that distance, and for a ray nearly
-            // parallel to a face its crossing sweeps along the whole chord as the ray moves by less than the
-            // double resolution of a pixel coordinate, so any value between is a ray of the shift's range
-            // that no double-precision ray can reproduce (docs/fuzzing.md).
+            // Shifted rays: the four of the production tie rule, (+-kTieShiftX, +-kTieShiftY), and a ring of
+            // kRingRays at the same distance. Production must match one, or, where they differ among
+            // themselves by more than the tolerance (the integral jumps within 1e-7 pixel: a proven tie), lie
+            // within the range of their values. Production's exact ray is within that distance of the
+            // oracle's: a ray that passes within rounding of an edge lies in whichever of the tets around the
+            // edge the rounding of its own doubles puts it (the ring samples each of them), and a ray nearly
+            // parallel to a face crosses it anywhere along the chord as it moves by less than the double
+            // resolution of a pixel coordinate, so any value between is a ray of the shift's range that no
+            // double-precision ray reproduces (docs/fuzzing.md).
             double nearest = INFINITY;
             std::array<double, 4> lo, hi;
             lo.fill(INFINITY);
             hi.fill(-INFINITY);
+            std::vector<std::pair<double, double>> shifts;
             for (double sx : {1.0, -1.0})
-                for (double sy : {1.0, -1.0}) {
-                    const std::array<double, 4> v = oracleAt(i + 0.5 + sx * kTieShiftX, j + 0.5 + sy * kTieShiftY);
-                    double d = 0;
-                    for (int ch = 0; ch < 4; ++ch) {
-                        d = std::max(d, std::fabs(double(production.pixel(i, j)[ch]) - v[size_t(ch)]));
-                        lo[size_t(ch)] = std::min(lo[size_t(ch)], v[size_t(ch)]);
-                        hi[size_t(ch)] = std::max(hi[size_t(ch)], v[size_t(ch)]);
-                    }
-                    nearest = std::min(nearest, d);
+                for (double sy : {1.0, -1.0}) shifts.emplace_back(sx * kTieShiftX, sy * kTieShiftY);
+            for (int k = 0; k < kRingRays; ++k) {
+                const double angle = 8 * std::atan(1.0) * (k + 0.5) / kRingRays; // a full turn is 8 atan(1)
+                shifts.emplace_back(kTieShiftX * std::cos(angle), kTieShiftX * std::sin(angle));
+            }
+            for (const auto &[dx, dy] : shifts) {
+                const std::array<double, 4> v = oracleAt(i + 0.5 + dx, j + 0.5 + dy);
+                double d = 0;
+                for (int ch = 0; ch < 4; ++ch) {
+                    d = std::max(d, std::fabs(double(production.pixel(i, j)[ch]) - v[size_t(ch)]));
+                    lo[size_t(ch)] = std::min(lo[size_t(ch)], v[size_t(ch)]);
+                    hi[size_t(ch)] = std::max(hi[size_t(ch)], v[size_t(ch)]);
                 }
+                nearest = std::min(nearest, d);
+            }
             if (nearest <= kFuzzOracleTolerance) continue;
             bool tie = false, inRange = true;
             for (int ch = 0; ch < 4; ++ch) {
@@ -268,7 +281,7 @@ inline FuzzResult fuzzRender(std::string_view input) {
                 inRange = inRange && p >= lo[size_t(ch)] - kFuzzOracleTolerance && p <= hi[size_t(ch)] + kFuzzOracleTolerance;
             }
             if (tie && inRange) continue;
-            fuzzFail("render", "production differs from the oracle's ray and from all four tie-shifted rays, the nearest by " +
+            fuzzFail("render", "production differs from the oracle's ray and from all shifted rays, the nearest by " +
                                    std::to_string(nearest) + (tie ? ", and lies outside the range of their values" : "") +
                                    ", at pixel (" + std::to_string(i) + ", " + std::to_string(j) + "); misordered rays " +
                                    std::to_string(stats.misordered) + " (" + c.description + ")");
