@@ -15,6 +15,7 @@
 #include <rapidcheck.h>
 
 #include <cmath>
+#include <limits>
 
 namespace tetscan {
 namespace {
@@ -146,6 +147,41 @@ TETSCAN_PROP(PixelRays, EdgeFunctionRoundingStaysWithinItsBound, 600) {
     RC_ASSERT(error <= Q(bound) && -error <= Q(bound));
     // A decided sign is the exact sign.
     if (std::fabs(value) > bound) RC_ASSERT(sgn(exact) == (value > 0 ? 1 : -1));
+}
+
+// The exact plane depth (for crossings whose weights are ill-conditioned): the ray parameter where the exact
+// pixel ray meets the triangle's plane, within a few roundings of the rational value, also for planes that
+// nearly contain the ray (a third vertex moved off the ray's plane by a few ulps).
+TETSCAN_PROP(PixelRays, PlaneDepthIsTheExactIntersectionRounded, 300) {
+    const Camera cam = drawCamera();
+    const PixelRays rays(cam);
+    const double px = *rc::gen::inRange(0, cam.width()) + 0.5, py = *rc::gen::inRange(0, cam.height()) + 0.5;
+    const Vec3 a = drawLatticePoint(), b = drawLatticePoint();
+    Vec3 c = drawLatticePoint();
+    if (*rc::gen::arbitrary<bool>()) {
+        // Nearly containing the ray: c on the plane through a, b and the ray direction, then nudged.
+        const Ray r = cam.rayAt(px, py);
+        c = a + r.direction * double(*rc::gen::inRange(1, 5));
+        c.x = std::nextafter(c.x, c.x + 1), c.y = std::nextafter(c.y, c.y - 1);
+    }
+    const QVec n = [&] {
+        const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
+        return QVec{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
+    }();
+    auto dotQ = [](const QVec &x, const QVec &y) -> Q { return x.x * y.x + x.y * y.y + x.z * y.z; };
+    const Q u = Q(2) * Q(px) / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * Q(py) / Q(cam.height());
+    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
+    const QVec o = cam.orthographic() ? q(cam.eye()) + ru * u + rv * v : q(cam.eye());
+    const QVec d = cam.orthographic() ? fw : fw + ru * u + rv * v;
+    const Q den = dotQ(n, d);
+    const double t = rays.planeDepth(a, b, c, px, py);
+    if (den == 0) {
+        RC_ASSERT(!std::isfinite(t));
+        return;
+    }
+    const double exact = CGAL::to_double(dotQ(n, q(a) - o) / den);
+    // Numerator and denominator each within one rounding, the quotient one more: 3 ulps, 4 with margin.
+    RC_ASSERT(std::fabs(t - exact) <= 4 * std::numeric_limits<double>::epsilon() * std::fabs(exact) + 1e-300);
 }
 
 // Expansion arithmetic: sums of products of doubles with wide exponents, where double arithmetic loses

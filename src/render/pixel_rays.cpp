@@ -57,6 +57,15 @@ int perturbedSign(const Expansion<A> &f, const Expansion<B> &r, const Expansion<
     return sr != 0 ? sr : -sign(u);
 }
 
+// The value of an expansion rounded to double: its terms summed from the smallest, which is within one
+// rounding of the exact value (the terms do not overlap).
+template <int N>
+double approximate(const Expansion<N> &e) {
+    double sum = 0;
+    for (int i = 0; i < e.size; ++i) sum += e.term[i];
+    return sum;
+}
+
 } // namespace
 
 PixelRays::PixelRays(const Camera &camera)
@@ -104,6 +113,20 @@ int PixelRays::perturbedEdgeSign(Vec3 a, Vec3 b, double px, double py) const {
     }
     const ExactVec<8> m = cross(exactDifference(b, a), fw);
     return perturbedSign(dot(exactDifference(a, eye_), m), -dot(ru, m), -dot(rv, m), px, py, width_, height_);
+}
+
+double PixelRays::planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const {
+    // n . (a - o) / n . d with n = (b - a) x (c - a), scaled by W H so that u and v are integers times W, H:
+    //   perspective  (o = eye, d = fw + u ru + v rv): W H n.(a - eye) / (W H n.fw + (2px - W) H n.ru + (H - 2py) W n.rv)
+    //   orthographic (o = eye + u ru + v rv, d = fw): (W H n.(a - eye) - (2px - W) H n.ru - (H - 2py) W n.rv) / W H n.fw
+    const ExactVec<16> n = cross(exactDifference(b, a), exactDifference(c, a));
+    const ExactVec<1> fw = exactVec(forward_), ru = exactVec(ru_), rv = exactVec(rv_);
+    const double wh = width_ * height_, x = (2 * px - width_) * height_, y = (height_ - 2 * py) * width_;
+    const auto toFace = scale(dot(n, exactDifference(a, eye_)), wh);
+    const auto along = scale(dot(n, fw), wh);
+    const auto side = scale(dot(n, ru), x) + scale(dot(n, rv), y);
+    if (!orthographic_) return approximate(toFace) / approximate(along + side);
+    return approximate(toFace - side) / approximate(along);
 }
 
 int PixelRays::orientation(Vec3 a, Vec3 b, Vec3 c) const {

@@ -52,6 +52,10 @@ class PixelRays {
     // Exact sign of the triangle's orientation, E_ab at the ray through c: 0 when the triangle is seen
     // exactly edge-on (its plane contains the eye, or the view direction in orthographic).
     int orientation(Vec3 a, Vec3 b, Vec3 c) const;
+    // The ray parameter (depth) where the ray through (px, py) meets the plane of triangle (a, b, c), from
+    // the exact numerator and denominator, each rounded once: for a face whose plane nearly contains the
+    // ray, where barycentric weights in double do not determine the crossing. NaN if the ray is parallel.
+    double planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const;
 
   private:
     // The edge function's parts in double: E = F + u R + v U, each with the permanent that bounds its rounding.

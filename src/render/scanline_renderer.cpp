@@ -25,6 +25,9 @@ struct Span {
     // clamped at 0, they make the crossing's depth a convex combination of the vertex depths, even for a
     // face seen nearly edge-on.
     double edgeRow[3], edgePerX[3], depth[3];
+    // The weights' rounding bound on this row: boundRow + boundPerX * px (the three edges' bounds summed).
+    double boundRow, boundPerX;
+    const ScreenTriangle *triangle; // for the exact plane depth of an ill-conditioned crossing
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
     // The face's field along the ray (ScreenTriangle): s = sB + sBu u + t (sT + sTu u).
     double sB, sBu, sT, sTu;
@@ -86,6 +89,11 @@ double runOnThreads(int threads, F &&fn) {
 
 // Below this many faces per thread the set-up runs on one thread (starting threads costs more).
 constexpr size_t kSetupFacesPerThread = 4096;
+
+// Barycentric coordinates from weights in double are trusted while their rounding (the weights' bound over
+// their sum) stays below 1e-9: that moves a crossing by at most 1e-9 of its face's depth range, the relative
+// tie tolerance below. Ordinary faces sit near 1e-15; only faces whose plane nearly contains the ray exceed it.
+constexpr double kWeightConditioning = 1e-9;
 
 // More crossings than this starting at one pixel are sorted and merged rather than inserted one by one:
 // insertion costs O(n) each, a sort and merge O(q log q + n); below a few dozen insertion is faster.
@@ -304,12 +312,16 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
             Span sp;
+            sp.boundRow = sp.boundPerX = 0;
             for (int k = 0; k < 3; ++k) {
                 const EdgeFunction &e = st.edge[k];
                 sp.edgeRow[k] = e.a + e.c * py; // as ScreenTriangle::covers evaluates it
                 sp.edgePerX[k] = e.b;
                 sp.depth[k] = st.depth[k];
+                sp.boundRow += e.boundA + e.boundC * py;
+                sp.boundPerX += e.boundB;
             }
+            sp.triangle = &st;
             sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
             sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
             sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
@@ -369,9 +381,18 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                     w[k] = wk > 0 ? wk : 0.0;
                 }
                 const double sum = w[0] + w[1] + w[2];
-                // All three within rounding of 0 (a sliver seen edge-on): any point of the face will do.
-                const double t = sum > 0 ? (w[0] * sp.depth[0] + w[1] * sp.depth[1] + w[2] * sp.depth[2]) / sum
-                                         : (sp.depth[0] + sp.depth[1] + sp.depth[2]) / 3;
+                double t = (w[0] * sp.depth[0] + w[1] * sp.depth[1] + w[2] * sp.depth[2]) / sum;
+                // The weights' rounding moves each barycentric coordinate by up to bound / sum: beyond
+                // kWeightConditioning (a face whose plane nearly contains the ray, or all weights within rounding
+                // of 0) the crossing comes from the exact plane intersection instead, kept on the face.
+                if (!(sum * kWeightConditioning > sp.boundRow + sp.boundPerX * px)) {
+                    const ScreenTriangle &st = *sp.triangle;
+                    const Vec3 *p = st.source->p;
+                    const double lo = std::min({sp.depth[0], sp.depth[1], sp.depth[2]});
+                    const double hi = std::max({sp.depth[0], sp.depth[1], sp.depth[2]});
+                    const double plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
+                    t = plane >= lo ? (plane <= hi ? plane : hi) : lo; // also maps NaN to lo
+                }
                 c.t = t;
                 c.s = sp.sB + sp.sBu * u + t * (sp.sT + sp.sTu * u);
                 boundaryCrossings += sp.boundary ? 1 : 0;
