@@ -162,7 +162,10 @@ TETSCAN_PROP(PixelRays, PlaneDepthIsTheExactIntersectionRounded, 300) {
         // Nearly containing the ray: c on the plane through a, b and the ray direction, then nudged.
         const Ray r = cam.rayAt(px, py);
         c = a + r.direction * double(*rc::gen::inRange(1, 5));
-        c.x = std::nextafter(c.x, c.x + 1), c.y = std::nextafter(c.y, c.y - 1);
+        // A few ulps; a zero coordinate moves by 2^-40 instead (its next double is subnormal, below the
+        // predicates' range: render/frame_setup.cpp).
+        auto nudge = [](double x, double by) { return x != 0 ? std::nextafter(x, x + by) : std::ldexp(by, -40); };
+        c.x = nudge(c.x, 1), c.y = nudge(c.y, -1);
     }
     const QVec n = [&] {
         const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
@@ -180,6 +183,10 @@ TETSCAN_PROP(PixelRays, PlaneDepthIsTheExactIntersectionRounded, 300) {
         return;
     }
     const double exact = CGAL::to_double(dotQ(n, q(a) - o) / den);
+    if (!std::isfinite(exact)) {
+        RC_ASSERT(t == exact); // beyond the double range either way
+        return;
+    }
     // Numerator and denominator each within one rounding, the quotient one more: 3 ulps, 4 with margin.
     RC_ASSERT(std::fabs(t - exact) <= 4 * std::numeric_limits<double>::epsilon() * std::fabs(exact) + 1e-300);
 }
