@@ -191,6 +191,23 @@ TEST(MeshValidator, NaNCoordinateIsInvalidAndSkipsTheVolumeCheck) {
     EXPECT_FALSE(r.valid());
 }
 
+// The range of the renderer's exact predicates (tet_mesh.h): the validator and the render command agree.
+TEST(MeshValidator, CoordinatesBeyondTheExactRangeAreInvalid) {
+    const ValidationReport huge = validateMesh(meshOf({kO, kX, kY, {0, 2e90, 1}}, {{0, 1, 2, 3}}));
+    const Finding &f = finding(huge, "coordinates_beyond_exact_range");
+    EXPECT_EQ(f.count, 1u);
+    EXPECT_EQ(f.firstIds, std::vector<uint64_t>{3});
+    EXPECT_FALSE(huge.valid());
+    const Vec3 tiny[4] = {{0, 0, 0}, {1e-95, 0, 0}, {0, 1e-95, 0}, {0, 0, 1e-95}};
+    const ValidationReport small = validateMesh(meshOf({tiny[0], tiny[1], tiny[2], tiny[3]}, {{0, 1, 2, 3}}));
+    EXPECT_EQ(finding(small, "mesh_below_exact_size").count, 1u);
+    EXPECT_FALSE(small.valid());
+    // Just inside both limits: nothing to report.
+    const ValidationReport inside = validateMesh(meshOf({kO, kX, kY, {0, 9e89, 1}}, {{0, 1, 2, 3}}));
+    EXPECT_EQ(finding(inside, "coordinates_beyond_exact_range").count, 0u);
+    EXPECT_EQ(finding(inside, "mesh_below_exact_size").count, 0u);
+}
+
 TEST(MeshValidator, NaNFieldValueIsInvalid) {
     TetMesh m = meshOf({kO, kX, kY, kZ}, {{0, 1, 2, 3}});
     Field field;

@@ -65,4 +65,17 @@ struct TetMesh {
     const Field *findField(const std::string &name) const;
 };
 
+// The coordinates the renderer renders exactly: its coverage predicates are degree-3 polynomials of
+// coordinate differences and camera vectors scaled by W H <= 2^32, evaluated in expansion arithmetic
+// (render/pixel_rays.h), exact while no product overflows or underflows. Coordinates within
+// +-kMaxExactCoordinate keep every product below ~1e280; a mesh at least kMinExactMeshSize across keeps the
+// differences that matter far above the subnormal range (2.2e-308) in a product of three. `tetscan validate`
+// reports meshes outside as invalid and `tetscan render` refuses them.
+constexpr double kMaxExactCoordinate = 1e90;
+constexpr double kMinExactMeshSize = 1e-90;
+inline bool beyondExactRange(Vec3 p) {
+    auto beyond = [](double c) { return c > kMaxExactCoordinate || c < -kMaxExactCoordinate; }; // NaN is not
+    return beyond(p.x) || beyond(p.y) || beyond(p.z);
+}
+
 } // namespace tetscan

@@ -10,13 +10,6 @@ namespace tetscan {
 
 namespace {
 
-// The exact coverage predicates (render/pixel_rays.h) are degree-3 polynomials of coordinate differences
-// and camera vectors, scaled by W H <= 2^32; Shewchuk's expansions are exact while no product overflows or
-// underflows. Coordinates within 1e90 keep every product below ~1e280, and a scene at least 1e-90 across
-// keeps the differences that matter far above the subnormal range (2.2e-308) in a product of three.
-constexpr double kMaxCoordinate = 1e90;
-constexpr double kMinSceneSize = 1e-90;
-
 std::string scientific(double v) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.3g", v);
@@ -26,21 +19,19 @@ std::string scientific(double v) {
 void checkCoordinateRange(const Scene &scene) {
     const TetMesh &mesh = scene.mesh;
     for (size_t v = 0; v < mesh.vertexCount(); ++v) {
-        const Vec3 p = mesh.position(Index(v));
-        if (std::fabs(p.x) > kMaxCoordinate || std::fabs(p.y) > kMaxCoordinate || std::fabs(p.z) > kMaxCoordinate)
+        if (beyondExactRange(mesh.position(Index(v))))
             throw InputError(mesh.source.path, "",
-                             "vertex " + std::to_string(v) + " has a coordinate beyond +-" + scientific(kMaxCoordinate) +
+                             "vertex " + std::to_string(v) + " has a coordinate beyond +-" + scientific(kMaxExactCoordinate) +
                                  ", the range in which the renderer's coverage predicates are exact");
     }
     const double size = mesh.bounds().diagonal();
-    if (mesh.vertexCount() > 0 && size < kMinSceneSize)
+    if (mesh.vertexCount() > 0 && size < kMinExactMeshSize)
         throw InputError(mesh.source.path, "",
-                         "the mesh is " + scientific(size) + " across, below " + scientific(kMinSceneSize) +
+                         "the mesh is " + scientific(size) + " across, below " + scientific(kMinExactMeshSize) +
                              ", the smallest size at which the renderer's coverage predicates are exact");
     if (scene.camera) {
-        const Vec3 e = scene.camera->eye();
-        if (std::fabs(e.x) > kMaxCoordinate || std::fabs(e.y) > kMaxCoordinate || std::fabs(e.z) > kMaxCoordinate)
-            throw UsageError("the eye has a coordinate beyond +-" + scientific(kMaxCoordinate) +
+        if (beyondExactRange(scene.camera->eye()))
+            throw UsageError("the eye has a coordinate beyond +-" + scientific(kMaxExactCoordinate) +
                              ", the range in which the renderer's coverage predicates are exact");
     }
 }

@@ -208,6 +208,12 @@ ValidationReport validateMesh(const TetMesh &mesh) {
 
     FindingBuilder badIndex("index_out_of_range", "tetrahedra with a vertex index out of range (tet ids)");
     FindingBuilder nonFinite("nonfinite_coordinates", "vertices with a NaN or infinite coordinate (vertex ids)");
+    FindingBuilder outOfRange("coordinates_beyond_exact_range",
+                              "vertices with a coordinate beyond +-1e90, where the renderer's exact predicates would "
+                              "overflow (vertex ids)");
+    FindingBuilder tooSmall("mesh_below_exact_size",
+                            "the mesh is under 1e-90 across, where the renderer's exact predicates would underflow "
+                            "(1 if so)");
     FindingBuilder nonFiniteField("nonfinite_field_values",
                                   "field values that are NaN or infinite (entity ids; fields named in the log)");
     FindingBuilder badField("malformed_fields", "fields whose value count does not match their points or cells");
@@ -238,8 +244,11 @@ ValidationReport validateMesh(const TetMesh &mesh) {
     FindingBuilder components("connected_components", "connected components (lowest tet id of each)");
 
     // Per vertex and per field.
-    for (size_t v = 0; v < nv; ++v)
+    for (size_t v = 0; v < nv; ++v) {
         if (!hasFinitePosition(mesh, Index(v))) nonFinite.add(v);
+        if (beyondExactRange(mesh.position(Index(v)))) outOfRange.add(v);
+    }
+    if (nv > 0 && mesh.bounds().diagonal() < kMinExactMeshSize) tooSmall.add(0); // as render's frame set-up
     std::string nonFiniteFieldNames;
     auto checkFields = [&](const std::vector<Field> &fields, size_t entities) {
         for (const Field &field : fields) {
@@ -399,7 +408,7 @@ ValidationReport validateMesh(const TetMesh &mesh) {
     repeated.finding.repairable = inverted.finding.repairable = zeroVolume.finding.repairable = true;
     unused.finding.repairable = true;
     duplicates.finding.warning = true;
-    for (FindingBuilder *b : {&badIndex, &nonFinite, &nonFiniteField, &badField, &repeated, &inverted, &zeroVolume,
+    for (FindingBuilder *b : {&badIndex, &nonFinite, &outOfRange, &tooSmall, &nonFiniteField, &badField, &repeated, &inverted, &zeroVolume,
                               &unused, &duplicates, &overShared, &sameSide, &nmEdges, &nmVertices, &openEdges,
                               &intersections, &contacts, &volume, &components})
         report.findings.push_back(std::move(b->finding));
