@@ -39,6 +39,13 @@ find_package(ZLIB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# The OpenImageIO module (src/io/image_codec.h) is loaded with dlopen through the executables' run path:
+# in the build tree every executable looks in TETSCAN_MODULE_DIR; installed, tetscan looks in
+# ../lib/tetscan next to its bin folder.
+set(TETSCAN_MODULE_DIR ${CMAKE_BINARY_DIR}/lib)
+set(TETSCAN_INSTALL_MODULE_DIR lib/tetscan)
+set(CMAKE_BUILD_RPATH ${TETSCAN_MODULE_DIR})
+
 # Each folder under src/ is one library target; data flows core -> mesh -> scene -> render -> parallel,
 # with io and cli at the edges (see docs/design.md).
 add_subdirectory(src/core)

@@ -18,7 +18,8 @@ foreach(src ${TETSCAN_TEST_SOURCES})
     TETSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TETSCAN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     TETSCAN_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
-    TETSCAN_BIN="$<TARGET_FILE:tetscan>")
+    TETSCAN_BIN="$<TARGET_FILE:tetscan>"
+    TETSCAN_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(${name} tetscan)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

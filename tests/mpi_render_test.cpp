@@ -482,11 +482,12 @@ TEST(MpiRenderFailures, OutOfMemoryOnOneRankFailsOnEveryRank) {
 #if defined(__SANITIZE_ADDRESS__)
     GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: ulimit -v cannot limit one rank";
 #endif
-    // Rank 0 alone gets a 1.5 GB address-space limit. A 6000x6000 frame is 576 MB of RGBA floats: rank 0
-    // needs its 288 MB tile, a copy to send, the other rank's tile and the whole image, which with the
-    // libraries' mappings exceeds the limit, so an allocation on rank 0 fails while rank 1 is fine.
+    // Rank 0 alone gets a 1 GB address-space limit. A 6000x6000 frame is 576 MB of RGBA floats: rank 0
+    // needs its 288 MB tile, a copy to send, the other rank's tile and the whole image (1.15 GB in all),
+    // which exceeds the limit, so an allocation on rank 0 fails while rank 1 is fine. (1.5 GB sufficed while
+    // the executable linked OpenImageIO's 260 libraries; they are now loaded only to write the image.)
     const std::string wrapper =
-        "sh -c 'if [ \"$OMPI_COMM_WORLD_RANK\" = 0 ]; then ulimit -v 1500000; fi; exec \"$0\" \"$@\"'";
+        "sh -c 'if [ \"$OMPI_COMM_WORLD_RANK\" = 0 ]; then ulimit -v 1000000; fi; exec \"$0\" \"$@\"'";
     const std::string out = test::tempDir() + "/x.exr";
     const auto r =
         runMpi(2, "render " + q(sceneMesh()) + " --size 6000x6000 --zoom 0.02 --quiet -o " + q(out), "", wrapper);

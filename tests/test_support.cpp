@@ -84,10 +84,12 @@ void expectInputError(const std::function<void()> &read, const std::string &loca
     }
 }
 
-CommandResult runTetscan(const std::string &args) {
+CommandResult runTetscan(const std::string &args) { return runCommand(std::string("'") + TETSCAN_BIN + "' " + args); }
+
+CommandResult runCommand(const std::string &shellCommand) {
     std::string dir = tempDir();
     std::string outPath = dir + "/stdout", errPath = dir + "/stderr";
-    std::string cmd = std::string("'") + TETSCAN_BIN + "' " + args + " >'" + outPath + "' 2>'" + errPath + "'";
+    std::string cmd = "{ " + shellCommand + "; } >'" + outPath + "' 2>'" + errPath + "'";
     int status = std::system(cmd.c_str());
     CommandResult r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

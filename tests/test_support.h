@@ -31,6 +31,8 @@ struct CommandResult {
 };
 // Runs the tetscan executable with `args` (a shell-quoted string), capturing stdout and stderr.
 CommandResult runTetscan(const std::string &args);
+// Runs a shell command line (sh -c), capturing stdout and stderr.
+CommandResult runCommand(const std::string &shellCommand);
 
 } // namespace tetscan::test
 

@@ -7,4 +7,5 @@ target_link_libraries(tetscan_cli PUBLIC tetscan_parallel tetscan_render tetscan
                                          tetscan_scene tetscan_mesh tetscan_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(tetscan main.cpp)
 target_link_libraries(tetscan PRIVATE tetscan_cli)
+set_target_properties(tetscan PROPERTIES INSTALL_RPATH "$ORIGIN/../${TETSCAN_INSTALL_MODULE_DIR}")
 install(TARGETS tetscan RUNTIME DESTINATION bin)

@@ -1,8 +1,7 @@
-# The only OpenImageIO code. Debian's OpenImageIO CMake config points at a missing opencv4 include
-# directory, so use its pkg-config file.
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Image files (through the OpenImageIO module in oiio/, loaded with dlopen: io/image_codec.h), statistics
+# and other outputs.
+add_subdirectory(oiio)
 tetscan_folder_library(tetscan_io)
-target_link_libraries(tetscan_io ${tetscan_io_SCOPE} tetscan_core nlohmann_json::nlohmann_json)
-if(tetscan_io_SCOPE STREQUAL "PUBLIC")
-  target_link_libraries(tetscan_io PRIVATE PkgConfig::OIIO)
-endif()
+target_link_libraries(tetscan_io ${tetscan_io_SCOPE} tetscan_core nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Whatever links the library loads the module: build it first.
+add_dependencies(tetscan_io tetscan_oiio)

@@ -1,9 +1,9 @@
-// Image files through OpenImageIO 2.4 (the only OpenImageIO code in the project).
+// Image files through OpenImageIO 2.4, by way of the module that holds the project's only OpenImageIO
+// code (image_codec.h).
 #include "io/image_io.h"
 
 #include "core/error.h"
-
-#include <OpenImageIO/imageio.h>
+#include "io/image_codec.h"
 
 #include <algorithm>
 #include <cctype>
@@ -42,12 +42,6 @@ std::string temporaryNameFor(const std::string &path) {
     return (p.parent_path() / name).string();
 }
 
-std::string oiioError(const OIIO::ImageOutput *out) {
-    std::string e = out ? out->geterror() : std::string();
-    if (e.empty()) e = OIIO::geterror();
-    return e.empty() ? std::string("unknown OpenImageIO error") : e;
-}
-
 } // namespace
 
 ImageFormat imageFormatFromPath(const std::string &path) {
@@ -62,18 +56,13 @@ void writeImage(const Image &image, const std::string &path, std::array<double, 
     if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4)
         throw InputError(path, "", "cannot write an empty or inconsistent image");
 
-    OIIO::ImageSpec spec;
-    std::vector<float> floats;
     std::vector<unsigned char> bytes;
     const void *pixels = nullptr;
-    if (format == ImageFormat::Exr) {
-        spec = OIIO::ImageSpec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
-        spec.alpha_channel = 3; // premultiplied (associated) alpha, as EXR defines it
-        spec.attribute("compression", "zip");
+    const bool exr = format == ImageFormat::Exr;
+    if (exr) {
         pixels = image.rgba.data();
     } else {
         // Composite over the background, then quantise to 8 bits with rounding.
-        spec = OIIO::ImageSpec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
         bytes.resize(size_t(image.width) * size_t(image.height) * 3);
         for (size_t i = 0, n = size_t(image.width) * size_t(image.height); i < n; ++i) {
             const float *px = &image.rgba[i * 4];
@@ -87,11 +76,8 @@ void writeImage(const Image &image, const std::string &path, std::array<double, 
     }
 
     const std::string temp = temporaryNameFor(path);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw InputError(path, "", "cannot write: " + oiioError(nullptr));
-    bool ok = out->open(temp, spec) && out->write_image(spec.format, pixels) && out->close();
-    std::string why = ok ? std::string() : oiioError(out.get());
-    out.reset();
+    std::string why;
+    bool ok = imageCodec().write(temp, path, image.width, image.height, exr ? 4 : 3, exr, exr, pixels, why);
     if (ok) {
         std::error_code ec;
         fs::rename(temp, path, ec);
@@ -107,23 +93,17 @@ void writeImage(const Image &image, const std::string &path, std::array<double, 
 Image readImage(const std::string &path, int *channelsInFile) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw InputError(path, "", "no such image file");
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        std::string e = OIIO::geterror();
-        throw InputError(path, "", "not a readable image" + (e.empty() ? std::string() : ": " + e));
-    }
-    const OIIO::ImageSpec &spec = in->spec();
-    const long long w = spec.width, h = spec.height, nch = spec.nchannels;
+    std::string why;
+    std::unique_ptr<ImageFileReader> in = imageCodec().open(path, why);
+    if (!in) throw InputError(path, "", "not a readable image" + (why.empty() ? std::string() : ": " + why));
+    const long long w = in->width(), h = in->height(), nch = in->channels();
     if (w <= 0 || h <= 0 || nch <= 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels ||
         nch > 64)
         throw InputError(path, "", "image size " + std::to_string(w) + "x" + std::to_string(h) + " with " +
                                        std::to_string(nch) + " channels is outside the supported range");
     std::vector<float> raw(size_t(w * h * nch));
-    if (!in->read_image(0, 0, 0, int(nch), OIIO::TypeDesc::FLOAT, raw.data())) {
-        std::string e = in->geterror();
-        throw InputError(path, "", "cannot read pixels" + (e.empty() ? std::string() : ": " + e));
-    }
-    in->close();
+    if (!in->readFloats(raw.data(), why))
+        throw InputError(path, "", "cannot read pixels" + (why.empty() ? std::string() : ": " + why));
     if (channelsInFile) *channelsInFile = int(nch);
 
     Image image(static_cast<int>(w), static_cast<int>(h));

@@ -1,4 +1,4 @@
-// Image files through OpenImageIO (the only OpenImageIO code in the project).
+// Image files through OpenImageIO (in a module loaded on first use: image_codec.h).
 //
 // EXR: float RGBA, premultiplied, as rendered. PNG: 8-bit RGB composited over a background colour
 // (C + (1 - A) * background), which is what a viewer shows. Writes are atomic: the image goes to a
