@@ -391,21 +391,23 @@ TEST(MpiRenderEdgeCases, MoreRanksThanScanlines) {
 }
 
 // An orthographic view 1e4 scene sizes tall: the whole mesh projects inside one pixel.
+// The whole mesh within a few thousandths of a pixel: aimed at a point of the torus's ring, so that in an odd
+// image (49x49) the centre pixel's ray crosses it and that one pixel is not empty.
 std::string farView() {
     static const std::string path = test::writeTempFile(
         "far.json",
-        R"({"eye":[0.3,0.2,50], "target":[0.3,0.2,0], "up":[0,1,0], "projection":"orthographic", "height":20000})");
+        R"({"eye":[1.0,0.0,50], "target":[1.0,0.0,0], "up":[0,1,0], "projection":"orthographic", "height":20000})");
     return path;
 }
 
 TEST(MpiRenderEdgeCases, RanksWithoutTriangles) {
     // With 7 ranks (a prime) most regions hold no face at all.
-    const std::string options = "--size 48x48 --view " + q(farView());
+    const std::string options = "--size 49x49 --view " + q(farView());
     const Image &serial = serialImage(options);
     for (const std::string scheme : {"horizontal", "recursive"}) {
         const ParallelRun run = renderWithRanks(7, scheme, options);
         expectSameBits(serial, run.image);
-        expectConsistentStats(run.stats, 7, 48, 48);
+        expectConsistentStats(run.stats, 7, 49, 49);
         int without = 0;
         for (const auto &r : run.stats["per_rank"])
             without += r["triangles_received"] == 0 ? 1 : 0;
@@ -414,12 +416,13 @@ TEST(MpiRenderEdgeCases, RanksWithoutTriangles) {
 }
 
 TEST(MpiRenderEdgeCases, AllTrianglesInOneBand) {
-    // Every face lies in the band holding the mesh's pixel row (or the two around a cut next to it).
-    const std::string options = "--size 48x48 --view " + q(farView());
+    // Every face that can cover a pixel centre covers the centre pixel: it lies in the band holding that row.
+    const std::string options = "--size 49x49 --view " + q(farView());
     const Image &serial = serialImage(options);
+    EXPECT_GT(serial.pixel(24, 24)[3], 0.0f); // the mesh is seen
     const ParallelRun run = renderWithRanks(4, "horizontal", options);
     expectSameBits(serial, run.image);
-    expectConsistentStats(run.stats, 4, 48, 48);
+    expectConsistentStats(run.stats, 4, 49, 49);
     int holding = 0;
     for (const auto &r : run.stats["per_rank"])
         holding += r["triangles_received"].get<uint64_t>() > 0 ? 1 : 0;

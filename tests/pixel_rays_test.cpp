@@ -211,6 +211,57 @@ TETSCAN_PROP(ExactExpansion, SignOfSumsOfProductsIsExact, 2000) {
     RC_ASSERT(sign(product - exactValue(0)) == sgn((Q(a) - Q(c)) * (Q(e) - Q(d))));
 }
 
+// The candidate pixels of a face wholly in front hold every pixel centre its exact rule covers, though they
+// are widened only by the projection's rounding bound (TriangleSetup::projectionRounding), not by a pixel.
+// Vertices are put within rounding of pixel-centre rays (or of pixel edges and corners), where the computed
+// projection lands a few ulps either side of the centre and the exact coverage is a coin flip; cameras range
+// from a narrow field of view (1e-4 degrees: the projection's rounding is largest relative to a pixel) to
+// 170 degrees, both projections. The reference is the exact perturbed rule from the rays' definition.
+TETSCAN_PROP(ScreenTriangleSetup, CandidatesHoldEveryExactlyCoveredCentre, 1000) {
+    const Vec3 dir = *rc::gen::element(Vec3{0, 0, -1}, Vec3{1, 1, 1}, Vec3{0.5, -0.25, 1}, Vec3{-0.3, 0.7, -0.2});
+    const Vec3 target{*rc::gen::inRange(-4, 5) / 4.0, *rc::gen::inRange(-4, 5) / 4.0, *rc::gen::inRange(-4, 5) / 4.0};
+    const double distance = *rc::gen::element(0.5, 6.0, 1e4);
+    const Vec3 up = std::fabs(dir.x) == 0 && std::fabs(dir.y) == 0 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+    const int w = *rc::gen::inRange(1, 14), h = *rc::gen::inRange(1, 11);
+    const bool ortho = *rc::gen::arbitrary<bool>();
+    const double fov = *rc::gen::element(1e-4, 1.0, 40.0, 170.0);
+    const Vec3 eye = target - dir * distance;
+    const Camera cam(ortho ? orthographicView(eye, target, up, distance * *rc::gen::element(1e-5, 0.5, 2.0))
+                           : perspectiveView(eye, target, up, fov),
+                     w, h);
+    const TriangleSetup setup(cam, 2.0);
+    const PixelRays rays(cam);
+    // Each vertex: on the ray through a pixel centre, edge or corner (half-pixel lattice), at a depth
+    // around the target's, rounded to double.
+    RenderTriangle tri{};
+    for (int k = 0; k < 3; ++k) {
+        const double px = *rc::gen::inRange(-1, 2 * w + 2) / 2.0, py = *rc::gen::inRange(-1, 2 * h + 2) / 2.0;
+        const Ray ray = cam.rayAt(px, py);
+        const double t = distance * *rc::gen::element(0.999, 1.0, 1.25);
+        tri.p[k] = ray.origin + ray.direction * t;
+    }
+    tri.tetAbove = 0;
+    tri.tetBelow = kOutside;
+    ScreenTriangle st;
+    const bool setUp = setup.setup(tri, st);
+    const int orientation = rays.orientation(tri.p[0], tri.p[1], tri.p[2]);
+    int covered = 0;
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            const double px = i + 0.5, py = j + 0.5;
+            bool inside = orientation != 0;
+            for (int k = 0; k < 3 && inside; ++k)
+                inside = referencePerturbedSign(cam, tri.p[(k + 1) % 3], tri.p[(k + 2) % 3], px, py) == orientation;
+            if (!inside) continue;
+            ++covered;
+            RC_ASSERT(setUp);
+            RC_ASSERT(i >= st.colBegin && i < st.colEnd && j >= st.rowBegin && j < st.rowEnd);
+            RC_ASSERT(st.covers(px, py));
+        }
+    RC_CLASSIFY(covered > 0, "covers a centre");
+    RC_CLASSIFY(setUp && covered == 0, "candidates but no centre covered");
+}
+
 // Issue 7's defect class, at the level of one face: a face whose plane contains the eye is seen exactly
 // edge-on and covers nothing, though its rounded projection is a sliver over a pixel centre.
 TEST(ScreenTriangleSetup, FaceInAPlaneThroughTheEyeCoversNothing) {

@@ -116,19 +116,52 @@ void TriangleSetup::project(Vec3 p, double &px, double &py) const {
 
 namespace {
 
-// The pixels [begin, end) of n whose centres i + 0.5 lie in [lo, hi] widened by one pixel each side (the
-// margin covers the rounding of the projection); false if none. Clamped in double before converting:
-// clip points may project ~1e9 image widths away.
+// The pixels [begin, end) of n whose centres i + 0.5 lie in [lo, hi]; false if none. Clamped in double
+// before converting: clip points may project ~1e9 image widths away.
 bool candidatePixels(double lo, double hi, int n, int &begin, int &end) {
-    const double b = std::max(std::ceil(lo - 0.5) - 1.0, 0.0);
-    const double e = std::min(std::floor(hi - 0.5) + 2.0, double(n));
+    const double b = std::max(std::ceil(lo - 0.5), 0.0);
+    const double e = std::min(std::floor(hi - 0.5) + 1.0, double(n));
     if (!(b < e)) return false; // also NaN
     begin = int(b);
     end = int(e);
     return true;
 }
 
+// Unit roundoff of double.
+constexpr double kUnitRoundoff = 0x1p-53;
+// project()'s rounding, in units of kUnitRoundoff times its inputs' magnitudes (derivation at
+// TriangleSetup::projectionRounding): 6 for the dot products with the rounded offset, a few for the camera
+// basis being orthonormal only to rounding (the rays are defined on it), doubled for safety.
+constexpr double kProjectionRoundingUnits = 16;
+// The first-order bound holds while the relative error of the depth stays this small; beyond (a vertex
+// nearly in the eye plane far off to the side) the candidates keep a full pixel of margin, as before.
+constexpr double kFirstOrderLimit = 1e-3;
+
 } // namespace
+
+bool TriangleSetup::projectionRounding(Vec3 p, double px, double py, double &marginX, double &marginY) const {
+    // project(): q = p - eye, U = (q . right) / hw, V = (q . up) / hh, divided by Z = q . forward in perspective,
+    // px = (U + 1) W / 2. With Q = |q|_1, each dot product is within 6 u Q of its exact value (u = 2^-53:
+    // one rounding of q, three products and two sums). In orthographic, |dU| <= 6 u Q / hw + u |U|; in
+    // perspective a quotient by Z adds |U| 6 u Q / |Z| to first order, so |dU| <= 6 u (Q / |Z|) (1 / hw + |U|)
+    // + u |U| while 6 u Q / |Z| is small. The rays of the coverage rule are defined on forward, right * hw and
+    // up * hh as doubles, a basis orthonormal to a few u: the exact (U, V) of the ray through p differ from
+    // the formulas by terms of the same form. Then |dpx| <= (W / 2) |dU| + 2 u (|px| + W) for the last steps.
+    const Camera &cam = camera_;
+    const Vec3 q = p - cam.eye();
+    const double Q = std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z);
+    const double k = kProjectionRoundingUnits * kUnitRoundoff;
+    const double U = std::fabs(2 * px / cam.width() - 1), V = std::fabs(1 - 2 * py / cam.height());
+    double scale = Q; // Q, or Q / |Z| in perspective
+    if (!cam.orthographic()) {
+        const double z = std::fabs(dot(q, cam.forward()));
+        if (!(k * Q <= kFirstOrderLimit * z)) return false;
+        scale = Q / z;
+    }
+    marginX = 0.5 * cam.width() * k * (scale * (1 / cam.halfWidth() + U) + U + 1) + 2 * k * (std::fabs(px) + cam.width());
+    marginY = 0.5 * cam.height() * k * (scale * (1 / cam.halfHeight() + V) + V + 1) + 2 * k * (std::fabs(py) + cam.height());
+    return std::isfinite(marginX) && std::isfinite(marginY);
+}
 
 bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Camera &cam = camera_;
@@ -147,20 +180,33 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const 
     // edges cross the plane.
     st.xMin = st.yMin = INFINITY;
     st.xMax = st.yMax = -INFINITY;
-    auto extend = [&](Vec3 q) {
+    // The candidates must hold every pixel centre in the exact projection. A face wholly in front is the
+    // convex hull of its vertices' projections, each within projectionRounding of the computed one; a clipped
+    // face (its clip points interpolated in double), or a vertex beyond the first-order bound, keeps a full
+    // pixel of margin.
+    double marginX = 0, marginY = 0;
+    bool tight = inFront == 3;
+    auto extend = [&](Vec3 q, bool vertex) {
         double px, py;
         project(q, px, py);
         st.xMin = std::min(st.xMin, px), st.xMax = std::max(st.xMax, px);
         st.yMin = std::min(st.yMin, py), st.yMax = std::max(st.yMax, py);
+        double mx, my;
+        if (tight && vertex && projectionRounding(q, px, py, mx, my)) {
+            marginX = std::max(marginX, mx), marginY = std::max(marginY, my);
+        } else {
+            tight = false;
+        }
     };
     for (int k = 0; k < 3; ++k) {
         const int n = (k + 1) % 3;
         const bool kIn = z[k] >= nearDepth_, nIn = z[n] >= nearDepth_;
-        if (kIn) extend(tri.p[k]);
-        if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])));
+        if (kIn) extend(tri.p[k], true);
+        if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])), false);
     }
-    if (!candidatePixels(st.yMin, st.yMax, cam.height(), st.rowBegin, st.rowEnd)) return false;
-    return candidatePixels(st.xMin, st.xMax, cam.width(), st.colBegin, st.colEnd);
+    if (!tight) marginX = marginY = 1.0;
+    if (!candidatePixels(st.yMin - marginY, st.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
+    return candidatePixels(st.xMin - marginX, st.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
 }
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {

@@ -31,8 +31,9 @@ struct ScreenTriangle {
     EdgeFunction edge[3];
     double depth[3];        // depth of each vertex along the forward axis (the ray parameter of a crossing)
     int orientation = 0;    // exact orientation sign (PixelRays::orientation); 0 covers nothing
-    // Candidate pixels: rows [rowBegin, rowEnd) and columns [colBegin, colEnd) around the projection of the
-    // face's part in front of the near plane (one pixel of margin); coverage is exact inside, nothing
+    // Candidate pixels: rows [rowBegin, rowEnd) and columns [colBegin, colEnd) whose centres lie in the
+    // projection of the face's part in front of the near plane, widened by a bound on the projection's
+    // rounding (a face wholly in front), or by one pixel (a clipped face); coverage is exact inside, nothing
     // outside (what is cut off there lies nearer than the near plane, or behind the orthographic eye plane).
     int rowBegin = 0, rowEnd = 0, colBegin = 0, colEnd = 0;
     double xMin = 0, xMax = 0, yMin = 0, yMax = 0; // that projection's extent (pixel coordinates)
@@ -83,6 +84,9 @@ class TriangleSetup {
 
   private:
     void project(Vec3 p, double &px, double &py) const;
+    // A bound on |computed - exact| of project(p) = (px, py), in pixels; false where its first-order
+    // derivation does not apply (a vertex nearly in the eye plane, far off to the side).
+    bool projectionRounding(Vec3 p, double px, double py, double &marginX, double &marginY) const;
     const Camera &camera_;
     PixelRays rays_;
     double nearDepth_; // the near plane's distance in front of the eye (0 for orthographic)
