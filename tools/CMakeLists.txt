@@ -1,6 +1,8 @@
 # Benchmark drivers (programs that print JSON; never timed assertions in tests).
 add_executable(bench_integrators bench_integrators.cpp)
 target_link_libraries(bench_integrators PRIVATE tetscan_scene)
+add_executable(bench_face_table bench_face_table.cpp)
+target_link_libraries(bench_face_table PRIVATE tetscan_mesh tetscan_core)
 
 # generate_default_scene: CGAL Mesh_3 on an implicit domain -> data/default-scene.vtk (docs/default-scene.md).
 # Tools may link heavy dependencies directly.

@@ -40,7 +40,8 @@ struct FaceTableDefects {
     bool ok() const { return overSharedCount == 0 && sameSideCount == 0; }
 };
 
-// Builds the table in O(n) expected time (open-addressing hash of the sorted vertex triples).
+// Builds the table in O(n + largest vertex id) time for meshes without hub vertices (a counting sort of the
+// face occurrences by smallest vertex; a bucket of more than a few dozen is sorted in O(m log m)).
 // Faces are numbered in order of first appearance (tet 0's faces first), so the result is deterministic.
 FaceTable buildFaceTable(const TetMesh &mesh, const std::vector<int8_t> &orientationSigns = {},
                          FaceTableDefects *defects = nullptr);
