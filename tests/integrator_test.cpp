@@ -9,12 +9,19 @@
 
 #include <gtest/gtest.h>
 
+// The lane tests pass 4-double GCC vectors to always-inlined helpers; no vector crosses a real call, so GCC's
+// psABI note (such vectors are passed differently with and without AVX) does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <random>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace tetscan {
@@ -879,6 +886,271 @@ TEST(FastPath, ZeroOpacityAndUnderflowLeaveThePixelUnchangedBitForBit) {
     AccurateIntegrator::Work work;
     EXPECT_TRUE(accurate.segmentColor(0.41, 0.42, 1e-300, out, &work));
     EXPECT_TRUE(work.fastPath);
+}
+
+// ---- The block path: addSegments (docs/integrators.md, "Block path") ------------------------------
+// The default loop of addSegment with its termination check, written out here as the renderer did it.
+size_t loopOfAddSegment(const SegmentIntegrator &integ, const std::vector<RaySegment> &segs, Rgba &acc,
+                        double terminateBelow) {
+    for (size_t i = 0; i < segs.size(); ++i) {
+        if (1.0 - acc.a < terminateBelow) return i;
+        integ.addSegment(segs[i].sFront, segs[i].sBack, segs[i].length, acc);
+    }
+    return segs.size();
+}
+
+bool sameBits(const Rgba &x, const Rgba &y) { return std::memcmp(&x, &y, sizeof x) == 0; }
+
+// A ray's segments on a map over [0, 1]: mostly thin ones (the fast path), some long ones crossing pieces,
+// constant scalars (cell data), zero lengths and opaque stretches (the fallback), in random order, so
+// that blocks mix lanes and fallbacks.
+std::vector<RaySegment> randomRay(std::mt19937_64 &rng, double unit, size_t count) {
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<RaySegment> segs;
+    double s = u(rng);
+    for (size_t i = 0; i < count; ++i) {
+        const double kind = u(rng);
+        RaySegment seg;
+        if (kind < 0.75) { // thin: the scalar moves a little, as along a ray through a fine mesh
+            const double next = std::clamp(s + std::exp(std::uniform_real_distribution<double>(-12, -3)(rng)) *
+                                                   (u(rng) < 0.5 ? -1 : 1),
+                                           -0.05, 1.05);
+            seg = {s, next, unit * std::exp(std::uniform_real_distribution<double>(-9, -1)(rng))};
+            s = next;
+        } else if (kind < 0.85) {
+            seg = {u(rng), u(rng), unit * std::exp(std::uniform_real_distribution<double>(-5, 1)(rng))};
+        } else if (kind < 0.92) {
+            seg = {s, s, unit * 0.01};
+        } else if (kind < 0.96) {
+            seg = {s, s + 1e-4, 0.0};
+        } else {
+            seg = {s, s + 1e-3, unit * 3};
+        }
+        segs.push_back(seg);
+    }
+    return segs;
+}
+
+TEST(BlockPath, AddSegmentsEqualsALoopOfAddSegmentForEveryIntegrator) {
+    // midpoint and preintegrated use the default addSegments: the loop's bits. accurate: the same stopping
+    // segment and the same opacity bits (its lanes compute A exactly as the scalar fast path), colours
+    // within twice the pixel bound (each within kAccurateRelativeError * A_pixel of the exact pixel).
+    std::mt19937_64 rng(20261220);
+    std::vector<std::string> names = integratorNames();
+    names.push_back("preintegrated:64");
+    double worst = 0;
+    int stopped = 0;
+    for (int t = 0; t < 12; ++t) {
+        const TransferFunction tf = randomTf(rng);
+        for (const std::string &name : names) {
+            auto integ = makeIntegrator(name, tf);
+            for (int ray = 0; ray < 12; ++ray) {
+                const std::vector<RaySegment> segs = randomRay(rng, tf.unitDistance(), size_t(1 + ray * 7));
+                for (double terminateBelow : {0.0, 1e-3, 0.3}) {
+                    Rgba loop{0.0, -0.0, 0.0, 0.0}, block = loop;
+                    const size_t loopDone = loopOfAddSegment(*integ, segs, loop, terminateBelow);
+                    const size_t blockDone = integ->addSegments(segs.data(), segs.size(), block, terminateBelow);
+                    ASSERT_EQ(blockDone, loopDone) << name << " map " << t << " ray " << ray;
+                    stopped += loopDone < segs.size() ? 1 : 0;
+                    if (name != "accurate") {
+                        EXPECT_TRUE(sameBits(block, loop)) << name;
+                        continue;
+                    }
+                    EXPECT_EQ(std::memcmp(&block.a, &loop.a, sizeof loop.a), 0) << "map " << t << " ray " << ray;
+                    const double err = std::max({std::fabs(block.r - loop.r), std::fabs(block.g - loop.g),
+                                                 std::fabs(block.b - loop.b)});
+                    worst = std::max(worst, err);
+                    EXPECT_LE(err, 2 * kAccurateRelativeError * loop.a + 1e-15) << "map " << t << " ray " << ray;
+                }
+            }
+        }
+    }
+    std::printf("[ measured ] accurate addSegments against its addSegment loop: max %.3g per channel; %d walks "
+                "stopped early\n",
+                worst, stopped);
+    EXPECT_GT(stopped, 50); // termination is exercised
+}
+
+TEST(BlockPath, LanesAreWithinTheBoundOfTheReferenceAndGiveTheScalarOpacity) {
+    // Three maps: random ones (up to 14 boundaries: the lane-wise count and the per-lane look-up), the ramp
+    // a(s) = s with a colour zigzag every 0.05 (20 pieces: the look-up grid; dc up to 1 within a piece, and
+    // r, D over the thin, dense and deep boxes), and the rays of randomRay, in lists of 1 to 11 segments (short
+    // blocks). Every lane is checked against the long-double reference (1e-7 A), its opacity against the
+    // scalar fast path's bits, and both instruction sets against each other bit for bit.
+    std::mt19937_64 rng(20261221);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<ColorPoint> zigzag;
+    for (int i = 0; i <= 20; ++i) zigzag.push_back({0.05 * i, double(i % 2), double((i + 1) % 2), 0.5});
+    const TransferFunction ramp(zigzag, {{0, 0.0}, {1, 1.0}}, 1.0);
+    size_t lanes = 0, total = 0, mixedBlocks = 0, shortBlocks = 0;
+    double worstRelative = 0;
+    const bool avx2 = AccurateIntegrator::avx2Available();
+    for (int t = 0; t < 40; ++t) {
+        const TransferFunction tf = t % 2 == 0 ? randomTf(rng) : ramp;
+        const ReferenceTf ref(tf);
+        const AccurateIntegrator accurate(tf);
+        const size_t count = size_t(1 + t % 11);
+        std::vector<RaySegment> segs;
+        if (t % 2 == 0) {
+            segs = randomRay(rng, tf.unitDistance(), count);
+        } else {
+            for (size_t i = 0; i < count; ++i) {
+                if (u(rng) < 0.15) { // across pieces: a fallback lane
+                    segs.push_back({u(rng), u(rng), 0.1 * u(rng)});
+                    continue;
+                }
+                // Mid-opacity 0.05 to 0.99999, r up to 1/8, depth up to 1/2 (thin, dense and deep boxes).
+                const double am =
+                    1 - std::exp(std::uniform_real_distribution<double>(std::log(1e-5), std::log(0.95))(rng));
+                const double h = std::min(0.125 * u(rng) * (1 - am), 0.9 * am) * (u(rng) < 0.5 ? -1 : 1);
+                const RampSegment r = rampSegment(am, h, 0.5 * u(rng));
+                segs.push_back({r.sFront, r.sBack, r.length});
+            }
+        }
+        std::vector<Rgba> out(count), outAvx2(count);
+        std::unique_ptr<bool[]> contributes(new bool[count]), contributesAvx2(new bool[count]);
+        const size_t inLanes = accurate.blockSegmentColors(AccurateIntegrator::BlockIsa::kBaseline, segs.data(),
+                                                           count, out.data(), contributes.get());
+        if (avx2) {
+            EXPECT_EQ(accurate.blockSegmentColors(AccurateIntegrator::BlockIsa::kAvx2, segs.data(), count,
+                                                  outAvx2.data(), contributesAvx2.get()),
+                      inLanes);
+            for (size_t i = 0; i < count; ++i) {
+                EXPECT_TRUE(sameBits(out[i], outAvx2[i])) << "segment " << i;
+                EXPECT_EQ(contributes[i], contributesAvx2[i]);
+            }
+        }
+        lanes += inLanes;
+        total += count;
+        shortBlocks += count % 4 != 0 ? 1 : 0;
+        for (size_t base = 0; base < count; base += 4) {
+            int fast = 0, other = 0;
+            for (size_t i = base; i < std::min(count, base + 4); ++i) {
+                AccurateIntegrator::Work work;
+                Rgba scalar;
+                const bool scalarContributes = accurate.segmentColor(segs[i].sFront, segs[i].sBack, segs[i].length,
+                                                                     scalar, &work);
+                (work.fastPath ? fast : other) += 1;
+                ASSERT_EQ(contributes[i], scalarContributes) << "map " << t << " segment " << i;
+                if (!scalarContributes) continue;
+                EXPECT_EQ(std::memcmp(&out[i].a, &scalar.a, sizeof scalar.a), 0) << "map " << t << " segment " << i;
+                const RefResult want = referenceSegment(ref, segs[i].sFront, segs[i].sBack, segs[i].length);
+                const double err = maxChannelError(out[i], want);
+                if (want.a > 0) worstRelative = std::max(worstRelative, err / double(want.a));
+                ASSERT_LE(err, kAccurateRelativeError * double(want.a) + 1e-14)
+                    << "map " << t << " segment " << i << ": " << segs[i].sFront << " -> " << segs[i].sBack
+                    << " L=" << segs[i].length;
+            }
+            mixedBlocks += fast > 0 && other > 0 ? 1 : 0;
+        }
+    }
+    std::printf("[ measured ] block path: %zu of %zu segments in SIMD lanes, %zu blocks mixing lanes and "
+                "fallbacks; max error %.3g of the segment opacity%s\n",
+                lanes, total, mixedBlocks, worstRelative, avx2 ? "" : " (no AVX2 here: baseline only)");
+    EXPECT_GT(lanes, total / 2);
+    EXPECT_GT(mixedBlocks, 5u);
+    EXPECT_GT(shortBlocks, 20u);
+}
+
+TEST(BlockPath, TerminationStopsAtTheSameSegmentAsTheLoop) {
+    // 30 segments of opacity about 0.2 each: 1 - acc.a falls by a factor 0.8 per segment, so each threshold
+    // stops the walk at a known segment; the thresholds put the stop at every position of a block and in the
+    // short last block. The accurate integrator's opacities are the scalar bits, so the stop is the same.
+    const TransferFunction tf({{0, 1, 0, 0}, {1, 0, 0, 1}}, {{0, 0.3}, {1, 0.5}}, 1.0);
+    std::vector<RaySegment> segs;
+    for (int i = 0; i < 30; ++i) segs.push_back({0.01 * i, 0.01 * i + 0.005, 0.5});
+    std::set<size_t> positions;
+    for (const std::string &name : integratorNames()) {
+        auto integ = makeIntegrator(name, tf);
+        for (int stop = 1; stop <= 30; ++stop) {
+            // Between the transmittance after `stop` segments and after stop - 1 (its geometric middle).
+            Rgba probe;
+            loopOfAddSegment(*integ, std::vector<RaySegment>(segs.begin(), segs.begin() + stop), probe, 0.0);
+            Rgba before;
+            loopOfAddSegment(*integ, std::vector<RaySegment>(segs.begin(), segs.begin() + stop - 1), before, 0.0);
+            const double threshold = std::sqrt((1 - probe.a) * (1 - before.a));
+            Rgba loop, block;
+            const size_t loopDone = loopOfAddSegment(*integ, segs, loop, threshold);
+            const size_t blockDone = integ->addSegments(segs.data(), segs.size(), block, threshold);
+            EXPECT_EQ(loopDone, size_t(stop)) << name; // the threshold does what it is meant to
+            EXPECT_EQ(blockDone, loopDone) << name << " stop " << stop;
+            EXPECT_EQ(std::memcmp(&block.a, &loop.a, sizeof loop.a), 0) << name << " stop " << stop;
+            positions.insert(loopDone % 4);
+        }
+        // No termination at all (threshold 0) and at once (threshold just below 1: the first check passes).
+        Rgba none;
+        EXPECT_EQ(integ->addSegments(segs.data(), segs.size(), none, 0.0), segs.size());
+        Rgba full{0, 0, 0, 1};
+        EXPECT_EQ(integ->addSegments(segs.data(), segs.size(), full, 0.5), 0u) << name;
+        EXPECT_EQ(full.a, 1.0);
+    }
+    EXPECT_EQ(positions.size(), 4u); // every position inside a block
+}
+
+TEST(FastExtinction, LaneVersionsHaveTheScalarBits) {
+    // The lane versions of g(a), e^-y - 1 (7 and 12 terms, and the halved one) against the scalar ones, bit
+    // for bit, on both sides of the direct limit 1/256, every slice end, the clamp and random values.
+    const ExtinctionTable &g = ExtinctionTable::instance();
+    std::mt19937_64 rng(20261222);
+    std::vector<double> opacities = {0.0, 1e-300, 1.0 / 256, std::nextafter(1.0 / 256, 1.0), 0.5, kMaxOpacity};
+    for (int e = 1; e <= 20; ++e)
+        for (int j = 0; j <= 128; j += 3) {
+            const double w = std::ldexp(1 + j / 128.0, -e);
+            for (double a : {1 - w, std::nextafter(1 - w, 0.0), std::nextafter(1 - w, 1.0)})
+                if (a >= 0 && a <= kMaxOpacity) opacities.push_back(a);
+        }
+    for (int i = 0; i < 4000; ++i) {
+        opacities.push_back(std::uniform_real_distribution<double>(0, kMaxOpacity)(rng));
+        opacities.push_back(1 - std::exp(std::uniform_real_distribution<double>(std::log(1e-6), 0)(rng)));
+    }
+    while (opacities.size() % 4) opacities.push_back(0.25);
+    for (size_t i = 0; i < opacities.size(); i += 4) {
+        const DoubleLanes a = {opacities[i], opacities[i + 1], opacities[i + 2], opacities[i + 3]};
+        const DoubleLanes lanes = g.lanes(a);
+        const DoubleLanes y = a * 0.5; // depths in [0, 1/2]
+        const DoubleLanes e7 = expm1NegativeTaylorOf<7>(y), e12 = expm1NegativeTaylorOf<12>(y);
+        const DoubleLanes half = expm1NegativeUpToHalfOf(y);
+        for (int j = 0; j < 4; ++j) {
+            const double scalar = g(a[j]), lane = lanes[j];
+            ASSERT_EQ(std::memcmp(&scalar, &lane, sizeof lane), 0) << "a = " << a[j];
+            const double s7 = expm1NegativeTaylor<7>(y[j]), s12 = expm1NegativeTaylor<12>(y[j]);
+            const double sHalf = expm1NegativeUpToHalf(y[j]);
+            const double l7 = e7[j], l12 = e12[j], lHalf = half[j];
+            ASSERT_EQ(std::memcmp(&s7, &l7, sizeof l7), 0) << "y = " << y[j];
+            ASSERT_EQ(std::memcmp(&s12, &l12, sizeof l12), 0) << "y = " << y[j];
+            ASSERT_EQ(std::memcmp(&sHalf, &lHalf, sizeof lHalf), 0) << "y = " << y[j];
+        }
+    }
+}
+
+TEST(FastPath, BlockRulesBoundIsAtMostTheScalarRulesBound) {
+    // The block path gives a lane its own box's rule or a higher one of the same box (docs/integrators.md,
+    // "Block path"). At the corner of each scalar rule's sub-box (the box's D and r limits, the rule's nu'
+    // limit), the a-priori bound of every rule the block may give that lane instead is at most the scalar
+    // rule's bound and within half the budget: the bound decreases with n on all boxes concerned.
+    struct SubBox {
+        const char *box;
+        Real depth, r, slope;
+        int scalarRule;
+        std::vector<int> blockRules;
+    };
+    const std::vector<SubBox> corners = {
+        {"thin", 0.25, 1.0L / 32, 0.125L, 3, {4, 5}}, {"thin", 0.25, 1.0L / 32, 1.0L, 4, {5}},
+        {"thin", 0.25, 1.0L / 32, 3.0L, 5, {}},       {"dense", 0.25, 1.0L / 8, 0.5L, 4, {5}},
+        {"dense", 0.25, 1.0L / 8, 2.0L, 5, {}},       {"deep", 0.5, 1.0L / 8, 0.25L, 4, {5}},
+        {"deep", 0.5, 1.0L / 8, 1.0L, 5, {}},
+    };
+    for (const SubBox &c : corners) {
+        const Real lambda = 2 * c.r / (1 - c.r), nu = c.slope / (1 - c.r), absorbed = -std::expm1(-c.depth);
+        const Real scalarBound = fastPathBound(c.scalarRule, c.depth, nu, lambda) / absorbed;
+        EXPECT_LE(scalarBound, 0.5L * kAccurateRelativeError) << c.box;
+        for (int n : c.blockRules) {
+            const Real bound = fastPathBound(n, c.depth, nu, lambda) / absorbed;
+            std::printf("[ measured ] %s, nu' <= %.3g: scalar n=%d %.3g of A, block n=%d %.3g of A\n", c.box,
+                        double(c.slope), c.scalarRule, double(scalarBound), n, double(bound));
+            EXPECT_LE(bound, scalarBound) << c.box << " n=" << n;
+        }
+    }
 }
 
 } // namespace

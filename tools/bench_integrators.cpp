@@ -3,6 +3,8 @@
 // Two workloads: "thin" segments like those of a ray through a fine mesh (one piece of the transfer
 // function, depth about 0.01 to 0.1, the common case the renderer's 50 M fragments/s target is about),
 // and "mixed" segments (random lengths over three decades, crossing breakpoints, some opaque).
+// Each is timed twice: addSegment per segment, and addSegments once per pixel of 100 segments (the block
+// path, "block" in the JSON; the renderer's call).
 // Usage: bench_integrators [segments] [thin|mixed]   (default 2,000,000 per workload and integrator; both
 // workloads, or only the named one, e.g. under a profiler). Also prints the share of each workload that the
 // accurate integrator's single-piece fast path takes (outside the timed loops), and the one-minute load
@@ -21,11 +23,11 @@
 
 namespace {
 
-struct Segment {
-    double sFront, sBack, length;
-};
+using Segment = tetscan::RaySegment;
 
-double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<Segment> &segs, double *checksum) {
+// block = false: addSegment for each segment; true: one addSegments call per pixel (no termination).
+double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<Segment> &segs, bool block,
+                    double *checksum) {
     // Pixels of 100 segments each, as along a ray; best of 5 runs against scheduler noise.
     double best = 1e300;
     for (int run = 0; run < 5; ++run) {
@@ -34,7 +36,11 @@ double nsPerSegment(const tetscan::SegmentIntegrator &integ, const std::vector<S
         for (size_t i = 0; i < segs.size(); i += 100) {
             tetscan::Rgba acc;
             const size_t end = std::min(segs.size(), i + 100);
-            for (size_t j = i; j < end; ++j) integ.addSegment(segs[j].sFront, segs[j].sBack, segs[j].length, acc);
+            if (block) {
+                integ.addSegments(segs.data() + i, end - i, acc, 0.0);
+            } else {
+                for (size_t j = i; j < end; ++j) integ.addSegment(segs[j].sFront, segs[j].sBack, segs[j].length, acc);
+            }
             sum += acc.r + acc.a;
         }
         best = std::min(best, (tetscan::threadCpuSeconds() - t0) * 1e9 / double(segs.size()));
@@ -98,13 +104,17 @@ int main(int argc, char **argv) {
     bool first = true;
     for (const std::string &name : tetscan::integratorNames()) {
         auto integ = tetscan::makeIntegrator(name, tf);
-        double checkThin = 0, checkMixed = 0;
+        double checkThin = 0, checkMixed = 0, checkThinBlock = 0, checkMixedBlock = 0;
         // A skipped workload reports 0 ns.
-        const double thinNs = only != "mixed" ? nsPerSegment(*integ, thin, &checkThin) : 0;
-        const double mixedNs = only != "thin" ? nsPerSegment(*integ, mixed, &checkMixed) : 0;
+        const double thinNs = only != "mixed" ? nsPerSegment(*integ, thin, false, &checkThin) : 0;
+        const double mixedNs = only != "thin" ? nsPerSegment(*integ, mixed, false, &checkMixed) : 0;
+        const double thinBlockNs = only != "mixed" ? nsPerSegment(*integ, thin, true, &checkThinBlock) : 0;
+        const double mixedBlockNs = only != "thin" ? nsPerSegment(*integ, mixed, true, &checkMixedBlock) : 0;
         std::printf("%s\n  {\"integrator\": \"%s\", \"thin_ns_per_segment\": %.2f, \"mixed_ns_per_segment\": %.2f, "
-                    "\"checksum\": %.6g}",
-                    first ? "" : ",", name.c_str(), thinNs, mixedNs, checkThin + checkMixed);
+                    "\"thin_block_ns_per_segment\": %.2f, \"mixed_block_ns_per_segment\": %.2f, "
+                    "\"checksum\": %.6g, \"block_checksum\": %.6g}",
+                    first ? "" : ",", name.c_str(), thinNs, mixedNs, thinBlockNs, mixedBlockNs, checkThin + checkMixed,
+                    checkThinBlock + checkMixedBlock);
         first = false;
     }
     std::printf("\n], \"accurate_fast_path_share\": {\"thin\": %.4f, \"mixed\": %.4f}, "

@@ -289,6 +289,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
     std::vector<uint32_t> xBucket(size_t(cols) + 1);
     std::vector<uint32_t> fill;
     std::vector<Crossing> zlist;
+    std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back (reused)
 
     for (int j = strip.y0; j < strip.y1; ++j) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
@@ -469,32 +470,33 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 if (!ordered) ++stats.misordered; // a crossing at the wrong depth (docs/stress.md)
             }
             const Span &first = spans[z[0].span];
-            Rgba acc;
+            raySegments.clear();
             if (inside) {
                 // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
                 const double t0 = z[0].t;
                 const double s0 = cellData_ ? first.cellFrom : z[0].s - t0 * (first.fromRow + first.fromPerU * u);
                 const double s1 = cellData_ ? first.cellFrom : z[0].s;
-                integrator_.addSegment(s0, s1, t0 * dirLength, acc);
+                raySegments.push_back({s0, s1, t0 * dirLength});
             }
             for (size_t k = 0; k + 1 < m; ++k) {
                 const Span &sp = spans[z[k].span];
                 if (sp.boundary) inside = !inside;
                 if (!inside) continue; // a gap in a non-convex mesh contributes nothing
-                if (1.0 - acc.a < terminateBelow) {
-                    // Early ray termination: what is left can add at most 1 - A per channel.
-                    ++stats.terminated;
-                    for (size_t rest = k; rest + 1 < m; ++rest) {
-                        if (rest > k && spans[z[rest].span].boundary) inside = !inside;
-                        stats.segmentsSkipped += inside ? 1 : 0;
-                    }
-                    break;
-                }
                 const double len = std::max(z[k + 1].t - z[k].t, 0.0) * dirLength;
                 if (cellData_)
-                    integrator_.addSegment(sp.cellTo, sp.cellTo, len, acc);
+                    raySegments.push_back({sp.cellTo, sp.cellTo, len});
                 else
-                    integrator_.addSegment(z[k].s, z[k + 1].s, len, acc);
+                    raySegments.push_back({z[k].s, z[k + 1].s, len});
+            }
+            // One call for the whole ray (the accurate integrator computes several segments at once), with
+            // early ray termination before each segment: what is left can add at most 1 - A per channel. The
+            // first (eye-inside) segment is never stopped: acc is empty there and terminateBelow < 1.
+            Rgba acc;
+            const size_t integrated =
+                integrator_.addSegments(raySegments.data(), raySegments.size(), acc, terminateBelow);
+            if (integrated < raySegments.size()) {
+                ++stats.terminated;
+                stats.segmentsSkipped += raySegments.size() - integrated;
             }
             float *out = row + size_t(i - originX) * 4;
             out[0] = float(acc.r);

@@ -103,7 +103,23 @@ class AccurateIntegrator final : public SegmentIntegrator {
   public:
     explicit AccurateIntegrator(const TransferFunction &tf);
     void addSegment(double sFront, double sBack, double length, Rgba &acc) const override;
+    // The block path (docs/integrators.md, "Block path"): the segments' own (C, A) four at a time in SIMD
+    // lanes by the single-piece fast path with one rule per block, the other segments by segmentColor;
+    // composition as addSegment's, one segment after the other. Within kAccurateRelativeError * A_seg of
+    // the exact integral like addSegment, not bit for bit equal to it; 4-wide AVX2 where the CPU has it,
+    // two SSE2 halves otherwise, with the same bits (no FMA either way).
+    size_t addSegments(const RaySegment *segments, size_t count, Rgba &acc, double terminateBelow) const override;
     std::string name() const override { return "accurate"; }
+
+    // The instruction sets of the block path, for the tests (both must give the same bits).
+    enum class BlockIsa { kBaseline, kAvx2 };
+    static bool avx2Available();
+    size_t addSegmentsWith(BlockIsa isa, const RaySegment *segments, size_t count, Rgba &acc,
+                           double terminateBelow) const;
+    // The block path's own (C, A) of each segment, as addSegments composites them (`contributes[i]` false:
+    // nothing added, out[i] zero); returns how many were computed in SIMD lanes (the rest by segmentColor).
+    size_t blockSegmentColors(BlockIsa isa, const RaySegment *segments, size_t count, Rgba *out,
+                              bool *contributes) const;
 
     // What one segment cost: for tests (the bound picks low orders in the common case) and the benchmark.
     struct Work {
@@ -133,12 +149,15 @@ class AccurateIntegrator final : public SegmentIntegrator {
                         Work *work) const;
     void integratePiece(int k, double s1, double s2, double lengthPerScalar, PieceState &state) const;
 
+    struct BlockKernel; // the lanes of addSegments (defined in the .cpp)
+
     TransferFunctionTable table_;
     const ExtinctionTable &extinction_; // g(a) = -ln(1 - a) without libm (the process-wide table)
     struct FastRules;                   // the fixed Gauss rules of the fast path (defined in the .cpp)
     static const FastRules &fastRulesInstance();
     const FastRules &fastRules_;
     double invUnitDistance_;
+    bool useAvx2_;
 };
 
 } // namespace tetscan

@@ -14,6 +14,12 @@
 
 namespace tetscan {
 
+// Four doubles (and four 64-bit integers, the type of their comparisons) in one GCC vector, for the
+// accurate integrator's block path: 256-bit AVX registers where the caller is compiled for AVX2, two SSE2
+// halves otherwise, with the same IEEE operations (so the same bits) either way.
+typedef double DoubleLanes __attribute__((vector_size(4 * sizeof(double))));
+typedef std::int64_t Int64Lanes __attribute__((vector_size(4 * sizeof(double))));
+
 // g(a) = -ln(1 - a) for a in [0, kMaxOpacity], relative error below kExtinctionRelativeError (plus a few
 // ulps of rounding). Near a = 1 the function is steep, so the knots are geometric in w = 1 - a: the
 // exponent of w and the top kMantissaBits of its mantissa pick a knot w_k (the middle of that binade
@@ -44,10 +50,42 @@ class ExtinctionTable {
         return k.g + seriesL((a - k.a) * k.invW);
     }
 
+    // operator() for four opacities at once in SIMD lanes (AccurateIntegrator::addSegments), each lane with
+    // operator()'s value (FastExtinction.LaneVersionsHaveTheScalarBits). Only g(a_k) is looked up (a scalar
+    // gather); the knot w_k itself comes from the bits of w: its exponent and top kMantissaBits mantissa
+    // bits, plus the next bit (the slice's middle), exactly the w_k the table was built from, so a_k = 1 - w_k
+    // and 1 / w_k are the table's values. Direct lanes take a_k = 0, g = 0, 1 / w_k = 1: (a - 0) * 1 = a
+    // exactly and 0 + L = L. Always inlined: no 32-byte vector crosses a call, so GCC's psABI note (such
+    // vectors are passed differently with and without AVX) does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+    [[gnu::always_inline]] DoubleLanes lanes(DoubleLanes a) const {
+        constexpr double kDirectLimit = 1.0 / (2 << kMantissaBits);
+        constexpr int kShift = 52 - kMantissaBits;
+        const DoubleLanes w = 1 - a;
+        const Int64Lanes bits = (Int64Lanes)w;
+        const Int64Lanes index = (bits >> kShift) - (std::int64_t(1023 - kBinades) << kMantissaBits);
+        const DoubleLanes wKnot =
+            (DoubleLanes)((bits & ~((std::int64_t(1) << kShift) - 1)) | (std::int64_t(1) << (kShift - 1)));
+        const std::uint64_t last = knots_.size() - 1;
+        DoubleLanes gKnot;
+        for (int j = 0; j < 4; ++j) { // NaN or direct lanes may index anywhere: clamped (their g is replaced below)
+            const std::uint64_t i = std::uint64_t(index[j]);
+            gKnot[j] = knots_[i < last ? i : last].g;
+        }
+        const Int64Lanes direct = a <= kDirectLimit;
+        const DoubleLanes zero = {0, 0, 0, 0}, one = {1, 1, 1, 1};
+        const DoubleLanes aKnot = direct ? zero : 1 - wKnot, invW = direct ? one : 1 / wKnot;
+        return (direct ? zero : gKnot) + seriesLOf((a - aKnot) * invW);
+    }
+    // seriesL for a double or a GCC vector of doubles, the same expression (the same bits per lane).
+    template <typename T> [[gnu::always_inline]] static T seriesLOf(T v) {
+        const T v2 = v * v;
+        return v * ((1 + v * (1.0 / 2)) + v2 * ((1.0 / 3 + v * (1.0 / 4)) + v2 * (1.0 / 5 + v * (1.0 / 6))));
+    }
+#pragma GCC diagnostic pop
+
   private:
-    struct Knot {
-        double a = 0, g = 0, invW = 1; // a_k = 1 - w_k (exact: w_k has at most 28 significant bits), g(a_k), 1 / w_k
-    };
     ExtinctionTable();
     // L(v) = v + v^2/2 + ... + v^6/6 by Estrin's scheme (a shorter dependency chain than Horner; see
     // expm1NegativeTaylor below): the look-up and this series start every segment's critical path.
@@ -55,6 +93,9 @@ class ExtinctionTable {
         const double v2 = v * v;
         return v * ((1 + v * (1.0 / 2)) + v2 * ((1.0 / 3 + v * (1.0 / 4)) + v2 * (1.0 / 5 + v * (1.0 / 6))));
     }
+    struct Knot {
+        double a = 0, g = 0, invW = 1; // a_k = 1 - w_k (exact: w_k has at most 28 significant bits), g(a_k), 1 / w_k
+    };
     std::vector<Knot> knots_;
 };
 
@@ -90,6 +131,27 @@ inline double expm1Negative(double y) {
     return expm1NegativeTaylor<12>(y);
 }
 
+// expm1NegativeTaylor for a double or a GCC vector of doubles (lane-wise; the block path of
+// AccurateIntegrator::addSegments): the same expression, so each lane has expm1NegativeTaylor's bits
+// (FastExtinction.LaneVersionsHaveTheScalarBits).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <int kTerms, typename T> [[gnu::always_inline]] inline T expm1NegativeTaylorOf(T y) {
+    static_assert(kTerms == 7 || kTerms == 12, "the two orders the integrator uses");
+    constexpr double c0 = 1.0, c1 = 1.0 / 2, c2 = 1.0 / 6, c3 = 1.0 / 24, c4 = 1.0 / 120, c5 = 1.0 / 720,
+                     c6 = 1.0 / 5040, c7 = 1.0 / 40320, c8 = 1.0 / 362880, c9 = 1.0 / 3628800,
+                     c10 = 1.0 / 39916800, c11 = 1.0 / 479001600;
+    const T x = -y, x2 = x * x, x4 = x2 * x2;
+    const T q03 = (c0 + c1 * x) + x2 * (c2 + c3 * x);
+    if constexpr (kTerms == 7) {
+        return x * (q03 + x4 * ((c4 + c5 * x) + x2 * c6));
+    } else {
+        const T x8 = x4 * x4;
+        const T q47 = (c4 + c5 * x) + x2 * (c6 + c7 * x), q811 = (c8 + c9 * x) + x2 * (c10 + c11 * x);
+        return x * ((q03 + x4 * q47) + x8 * q811);
+    }
+}
+
 // e^-y - 1 for 0 <= y <= 2 kExpm1SeriesLimit = 1/2 without libm: u = e^(-y/2) - 1 by the series (same
 // relative bound kExpm1RelativeError, y/2 <= 1/4), then e^-y - 1 = (1 + u)^2 - 1 = u (2 + u); u < 0 < 2 + u,
 // so the product adds only rounding (a few ulps), no cancellation.
@@ -98,5 +160,11 @@ inline double expm1NegativeUpToHalf(double y) {
     const double u = expm1NegativeTaylor<12>(0.5 * y);
     return u * (2 + u);
 }
+// The same, lane-wise (the same bits per lane).
+template <typename T> [[gnu::always_inline]] inline T expm1NegativeUpToHalfOf(T y) {
+    const T u = expm1NegativeTaylorOf<12>(0.5 * y);
+    return u * (2 + u);
+}
+#pragma GCC diagnostic pop
 
 } // namespace tetscan

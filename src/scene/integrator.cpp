@@ -1,4 +1,4 @@
-// The integrator factory: the names `--integrator` accepts (SPEC section 4).
+// The integrator factory: the names `--integrator` accepts (SPEC section 4); the default block walk.
 #include "scene/integrator.h"
 
 #include "core/error.h"
@@ -10,6 +10,15 @@
 #include <cctype>
 
 namespace tetscan {
+
+size_t SegmentIntegrator::addSegments(const RaySegment *segments, size_t count, Rgba &acc,
+                                      double terminateBelow) const {
+    for (size_t i = 0; i < count; ++i) {
+        if (1.0 - acc.a < terminateBelow) return i; // what is left can add at most 1 - A per channel
+        addSegment(segments[i].sFront, segments[i].sBack, segments[i].length, acc);
+    }
+    return count;
+}
 
 std::vector<std::string> integratorNames() { return {"accurate", "midpoint", "preintegrated"}; }
 

@@ -9,6 +9,7 @@
 
 #include "scene/transfer_function.h"
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,11 +20,22 @@ struct Rgba {
     double r = 0, g = 0, b = 0, a = 0;
 };
 
+// One segment of a ray, as addSegment takes it: the scalar goes linearly from sFront to sBack over `length`.
+struct RaySegment {
+    double sFront, sBack, length;
+};
+
 class SegmentIntegrator {
   public:
     virtual ~SegmentIntegrator() = default;
     // The scalar goes linearly from sFront (at the segment's front) to sBack over `length` world units.
     virtual void addSegment(double sFront, double sBack, double length, Rgba &acc) const = 0;
+    // The segments of one ray, front to back: before each, if 1 - acc.a < terminateBelow the walk stops
+    // (early ray termination); returns how many were composited (count when none was left out). Composition
+    // is sequential with addSegment's formula; the default is that loop. An override may compute several
+    // segments' own (C, A) at once, so its bits may differ from the loop's within the integrator's bound,
+    // but they are a function of the segment list alone (the same list gives the same bits on every thread).
+    virtual size_t addSegments(const RaySegment *segments, size_t count, Rgba &acc, double terminateBelow) const;
     virtual std::string name() const = 0;
 };
 
