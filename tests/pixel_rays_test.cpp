@@ -189,6 +189,49 @@ TETSCAN_PROP(PixelRays, PlaneDepthIsTheExactIntersectionRounded, 300) {
     }
     // Numerator and denominator each within one rounding, the quotient one more: 3 ulps, 4 with margin.
     RC_ASSERT(std::fabs(t - exact) <= 4 * std::numeric_limits<double>::epsilon() * std::fabs(exact) + 1e-300);
+    // The double version is within its own bound whenever it gives one.
+    double bound = -1;
+    const double inDouble = rays.planeDepthInDouble(a, b, c, px, py, bound);
+    if (!std::isnan(inDouble)) RC_ASSERT(std::fabs(inDouble - exact) <= bound);
+    RC_CLASSIFY(std::isnan(inDouble), "double version declined");
+}
+
+// The case the double version exists for: a small face far from the eye (its weights' edge functions cancel
+// by the ratio of distance to size), seen at any angle including nearly edge-on: within its bound of the
+// exact depth (CGAL rationals) whenever it answers, and it answers for a face that is not edge-on.
+TETSCAN_PROP(PixelRays, PlaneDepthInDoubleIsWithinItsBoundOnSmallFarFaces, 400) {
+    const Camera cam = drawCamera();
+    const PixelRays rays(cam);
+    const double px = *rc::gen::inRange(0, cam.width()) + 0.5, py = *rc::gen::inRange(0, cam.height()) + 0.5;
+    const Ray r = cam.rayAt(px, py);
+    // A face of size 2^-k around the pixel's ray at depth about 5.
+    const double size = std::ldexp(1.0, -*rc::gen::inRange(4, 30));
+    const Vec3 centre = r.origin + r.direction * (5 + *rc::gen::inRange(0, 8) / 8.0);
+    auto corner = [&] {
+        return centre + Vec3{*rc::gen::inRange(-8, 9) / 8.0, *rc::gen::inRange(-8, 9) / 8.0, *rc::gen::inRange(-8, 9) / 8.0} * size;
+    };
+    const Vec3 a = corner(), b = corner();
+    Vec3 c = corner();
+    if (*rc::gen::arbitrary<bool>()) c = a + r.direction * (size * *rc::gen::inRange(1, 4)) + Vec3{size * 1e-9, 0, 0};
+    double bound = -1;
+    const double t = rays.planeDepthInDouble(a, b, c, px, py, bound);
+    const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
+    const QVec n{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
+    auto dotQ = [](const QVec &x, const QVec &y) -> Q { return x.x * y.x + x.y * y.y + x.z * y.z; };
+    const Q u = Q(2) * Q(px) / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * Q(py) / Q(cam.height());
+    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
+    const QVec o = cam.orthographic() ? q(cam.eye()) + ru * u + rv * v : q(cam.eye());
+    const QVec d = cam.orthographic() ? fw : fw + ru * u + rv * v;
+    const Q den = dotQ(n, d);
+    if (std::isnan(t)) {
+        RC_CLASSIFY(true, "declined");
+        return;
+    }
+    RC_ASSERT(den != 0);
+    const Q exact = dotQ(n, q(a) - o) / den;
+    RC_ASSERT(CGAL::abs(Q(t) - exact) <= Q(bound));
+    // Tight: a few hundred ulps of the depth unless the face is nearly edge-on.
+    RC_CLASSIFY(bound <= 1e-13 * std::fabs(t), "bound within 1e-13 of the depth");
 }
 
 // Expansion arithmetic: sums of products of doubles with wide exponents, where double arithmetic loses

@@ -18,6 +18,8 @@ namespace {
 // the coordinates the mesh reader accepts.
 constexpr double kUnitRoundoff = 1.1102230246251565e-16;
 constexpr double kEdgeRounding = 24 * kUnitRoundoff;
+// planeDepthInDouble's rounding factor, derived there (at most 12 units needed).
+constexpr double kPlaneRounding = 16 * kUnitRoundoff;
 
 Vec3 absolute(Vec3 v) { return {std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}; }
 
@@ -127,6 +129,43 @@ double PixelRays::planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const
     const auto side = scale(dot(n, ru), x) + scale(dot(n, rv), y);
     if (!orthographic_) return approximate(toFace) / approximate(along + side);
     return approximate(toFace - side) / approximate(along);
+}
+
+double PixelRays::planeDepthInDouble(Vec3 a, Vec3 b, Vec3 c, double px, double py, double &bound) const {
+    // The same quotient n . (a - o) / n . d in double, with n from the face's own edges: its rounding is
+    // relative to the face's size and the coordinates, not to the eye's distance (what makes a small face far
+    // away ill-conditioned for the barycentric weights, whose edge functions cancel in det[a - o, b - o, d]).
+    // Forward error, u = 2^-53, per component i, N+ the cross product's permanent of the computed edges:
+    //   e1 = b - a, e2 = c - a: relative u each; n = e1 x e2: |n_i - N_i| <= 4 u N+_i.
+    //   perspective: w = a - eye (relative u), d = fw + U ru + V rv with U, V rounded (|d_i - D_i| <= 4 u D+_i,
+    //   D+_i = |fw_i| + |U ru_i| + |V rv_i|); the dot products then add 3 u of their terms:
+    //   |num - N.W| <= 9 u sum N+_i |w_i|, |den - N.D| <= 12 u sum N+_i D+_i.
+    //   orthographic: o = eye + U ru + V rv, w = a - o (|w_i - W_i| <= 4 u W+_i, W+_i = |a_i| + |eye_i| +
+    //   |U ru_i| + |V rv_i|), d = fw: |num - N.W| <= 12 u sum N+_i W+_i, |den - N.fw| <= 8 u sum N+_i |fw_i|.
+    // 16 u covers each (and the rounding of the bounds themselves). With an = bn / |num|, ad = bd / |den| both
+    // at most 1/2, |t - T| <= (2 an + 2 ad + 2 u) |t| (the quotient's own rounding included).
+    const Vec3 e1 = b - a, e2 = c - a;
+    const Vec3 n = cross(e1, e2), np = crossPermanent(e1, e2);
+    const double U = (2 * px - width_) / width_, V = (height_ - 2 * py) / height_;
+    const Vec3 side = ru_ * U + rv_ * V;
+    const Vec3 sideAbs = absolute(ru_) * std::fabs(U) + absolute(rv_) * std::fabs(V);
+    double num, den, boundNum, boundDen;
+    if (!orthographic_) {
+        const Vec3 w = a - eye_, d = forward_ + side;
+        num = dot(n, w), den = dot(n, d);
+        boundNum = kPlaneRounding * dot(np, absolute(w));
+        boundDen = kPlaneRounding * dot(np, absolute(forward_) + sideAbs);
+    } else {
+        const Vec3 w = a - (eye_ + side);
+        num = dot(n, w), den = dot(n, forward_);
+        boundNum = kPlaneRounding * dot(np, absolute(a) + absolute(eye_) + sideAbs);
+        boundDen = kPlaneRounding * dot(np, absolute(forward_));
+    }
+    const double an = boundNum / std::fabs(num), ad = boundDen / std::fabs(den);
+    if (!(an <= 0.5 && ad <= 0.5)) return NAN; // also NaN and zero quotients: the exact path decides
+    const double t = num / den;
+    bound = (2 * an + 2 * ad + 2 * kUnitRoundoff) * std::fabs(t);
+    return std::isfinite(bound) ? t : NAN;
 }
 
 int PixelRays::orientation(Vec3 a, Vec3 b, Vec3 c) const {

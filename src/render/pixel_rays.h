@@ -56,6 +56,10 @@ class PixelRays {
     // the exact numerator and denominator, each rounded once: for a face whose plane nearly contains the
     // ray, where barycentric weights in double do not determine the crossing. NaN if the ray is parallel.
     double planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const;
+    // The same depth in double with a bound on its error (|result - exact| <= bound), or NaN where the bound
+    // derivation does not hold (numerator or denominator within half its rounding bound of 0): the cheap
+    // first try for a face whose weights are ill-conditioned only because it is small and far away.
+    double planeDepthInDouble(Vec3 a, Vec3 b, Vec3 c, double px, double py, double &bound) const;
 
   private:
     // The edge function's parts in double: E = F + u R + v U, each with the permanent that bounds its rounding.

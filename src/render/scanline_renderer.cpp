@@ -384,14 +384,18 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 const double sum = w[0] + w[1] + w[2];
                 double t = (w[0] * sp.depth[0] + w[1] * sp.depth[1] + w[2] * sp.depth[2]) / sum;
                 // The weights' rounding moves each barycentric coordinate by up to bound / sum: beyond
-                // kWeightConditioning (a face whose plane nearly contains the ray, or all weights within rounding
-                // of 0) the crossing comes from the exact plane intersection instead, kept on the face.
+                // kWeightConditioning (a face whose plane nearly contains the ray, all weights within rounding
+                // of 0, or a small face far from the eye, whose edge functions cancel) the crossing is the
+                // plane intersection instead, kept on the face: in double where its own bound is as tight as
+                // the weights' would have to be (kWeightConditioning of the face's depth range), else exact.
                 if (!(sum * kWeightConditioning > sp.boundRow + sp.boundPerX * px)) {
                     const ScreenTriangle &st = *sp.triangle;
                     const Vec3 *p = st.source->p;
                     const double lo = std::min({sp.depth[0], sp.depth[1], sp.depth[2]});
                     const double hi = std::max({sp.depth[0], sp.depth[1], sp.depth[2]});
-                    const double plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
+                    double bound = INFINITY;
+                    double plane = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, bound);
+                    if (!(bound <= kWeightConditioning * (hi - lo))) plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
                     t = plane >= lo ? (plane <= hi ? plane : hi) : lo; // also maps NaN to lo
                 }
                 c.t = t;
