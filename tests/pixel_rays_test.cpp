@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace tetscan {
 namespace {
@@ -65,6 +66,19 @@ int referenceOrientation(const Camera &cam, Vec3 a, Vec3 b, Vec3 c) {
     if (cam.orthographic()) return sgn(det(q(a) - q(c), q(b) - q(a), q(cam.forward())));
     const QVec eye = q(cam.eye());
     return sgn(det(q(a) - eye, q(b) - eye, q(c) - eye));
+}
+
+// The pixel ray's intersection with the plane of (a, b, c) as the exact quotient num / den, from the ray's
+// definition: n . (a - o) / n . d with n = (b - a) x (c - a).
+std::pair<Q, Q> referencePlaneQuotient(const Camera &cam, Vec3 a, Vec3 b, Vec3 c, double px, double py) {
+    const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
+    const QVec n{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
+    auto dotQ = [](const QVec &x, const QVec &y) -> Q { return x.x * y.x + x.y * y.y + x.z * y.z; };
+    const Q u = Q(2) * Q(px) / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * Q(py) / Q(cam.height());
+    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
+    const QVec o = cam.orthographic() ? q(cam.eye()) + ru * u + rv * v : q(cam.eye());
+    const QVec d = cam.orthographic() ? fw : fw + ru * u + rv * v;
+    return {dotQ(n, q(a) - o), dotQ(n, d)};
 }
 
 // Views whose rays run along lattice lines and planes: axes, face and main diagonals, eyes on lattice
@@ -167,22 +181,13 @@ TETSCAN_PROP(PixelRays, PlaneDepthIsTheExactIntersectionRounded, 300) {
         auto nudge = [](double x, double by) { return x != 0 ? std::nextafter(x, x + by) : std::ldexp(by, -40); };
         c.x = nudge(c.x, 1), c.y = nudge(c.y, -1);
     }
-    const QVec n = [&] {
-        const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
-        return QVec{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
-    }();
-    auto dotQ = [](const QVec &x, const QVec &y) -> Q { return x.x * y.x + x.y * y.y + x.z * y.z; };
-    const Q u = Q(2) * Q(px) / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * Q(py) / Q(cam.height());
-    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
-    const QVec o = cam.orthographic() ? q(cam.eye()) + ru * u + rv * v : q(cam.eye());
-    const QVec d = cam.orthographic() ? fw : fw + ru * u + rv * v;
-    const Q den = dotQ(n, d);
+    const auto [num, den] = referencePlaneQuotient(cam, a, b, c, px, py);
     const double t = rays.planeDepth(a, b, c, px, py);
     if (den == 0) {
         RC_ASSERT(!std::isfinite(t));
         return;
     }
-    const double exact = CGAL::to_double(dotQ(n, q(a) - o) / den);
+    const double exact = CGAL::to_double(num / den);
     if (!std::isfinite(exact)) {
         RC_ASSERT(t == exact); // beyond the double range either way
         return;
@@ -215,20 +220,13 @@ TETSCAN_PROP(PixelRays, PlaneDepthInDoubleIsWithinItsBoundOnSmallFarFaces, 400) 
     if (*rc::gen::arbitrary<bool>()) c = a + r.direction * (size * *rc::gen::inRange(1, 4)) + Vec3{size * 1e-9, 0, 0};
     double bound = -1;
     const double t = rays.planeDepthInDouble(a, b, c, px, py, bound);
-    const QVec e1 = q(b) - q(a), e2 = q(c) - q(a);
-    const QVec n{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
-    auto dotQ = [](const QVec &x, const QVec &y) -> Q { return x.x * y.x + x.y * y.y + x.z * y.z; };
-    const Q u = Q(2) * Q(px) / Q(cam.width()) - Q(1), v = Q(1) - Q(2) * Q(py) / Q(cam.height());
-    const QVec ru = q(cam.right() * cam.halfWidth()), rv = q(cam.up() * cam.halfHeight()), fw = q(cam.forward());
-    const QVec o = cam.orthographic() ? q(cam.eye()) + ru * u + rv * v : q(cam.eye());
-    const QVec d = cam.orthographic() ? fw : fw + ru * u + rv * v;
-    const Q den = dotQ(n, d);
     if (std::isnan(t)) {
         RC_CLASSIFY(true, "declined");
         return;
     }
+    const auto [num, den] = referencePlaneQuotient(cam, a, b, c, px, py);
     RC_ASSERT(den != 0);
-    const Q exact = dotQ(n, q(a) - o) / den;
+    const Q exact = num / den;
     RC_ASSERT(CGAL::abs(Q(t) - exact) <= Q(bound));
     // Tight: a few hundred ulps of the depth unless the face is nearly edge-on.
     RC_CLASSIFY(bound <= 1e-13 * std::fabs(t), "bound within 1e-13 of the depth");

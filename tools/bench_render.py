@@ -18,6 +18,8 @@ import subprocess
 import sys
 import tempfile
 
+from bench_output import emit_json, pyplot
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Named views around the auto-framed bounding box: (azimuth, elevation, zoom) as `tetscan render` takes them.
 VIEWS = {"front": (0, 0, 1), "oblique": (30, 20, 1.2), "side": (90, 10, 1), "close": (20, 10, 2.5)}
@@ -104,15 +106,9 @@ def main():
         print(json.dumps(entry), file=sys.stderr)
     report = {"mesh": args.mesh, "size": args.size, "integrator": args.integrator, "frames": args.frames,
               "vtk_compared": use_vtk, "cores": os.cpu_count(), "views": results}
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        open(args.json, "w").write(text + "\n")
+    emit_json(report, args.json)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         names = [r["view"] for r in results]
         fig, ax = plt.subplots(figsize=(7, 3.8))
         xs = range(len(names))

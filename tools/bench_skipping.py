@@ -18,6 +18,8 @@ import subprocess
 import sys
 import tempfile
 
+from bench_output import emit_json
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -93,11 +95,7 @@ def main():
                 if isinstance(v, dict):
                     v.pop("image", None)
     out = {"mesh": args.mesh, "size": args.size, "view": args.view, "frames": args.frames, "results": rows}
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        open(args.json, "w").write(text + "\n")
+    emit_json(out, args.json)
     return 0
 
 

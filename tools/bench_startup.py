@@ -10,13 +10,14 @@ alone), `info` on a small mesh, `validate` on the default scene, and `render` of
       --mesh ../shared/data/bluntfin/bluntfin_tets.vtk --json out/bench-startup.json --plot out/bench-startup.png
 """
 import argparse
-import json
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+
+from bench_output import emit_json, pyplot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -62,15 +63,9 @@ def main():
     result = {"runs": args.runs, "commands": {k: " ".join(v) for k, v in cmds.items()},
               "binaries": {b: {name: {"median_s": statistics.median(t), "times_s": t} for name, t in per.items()}
                            for b, per in times.items()}}
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        open(args.json, "w").write(text + "\n")
+    emit_json(result, args.json)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         names = list(cmds)
         fig, ax = plt.subplots(figsize=(8, 4))
         width = 0.8 / len(binaries)

@@ -19,6 +19,8 @@ import subprocess
 import sys
 import tempfile
 
+from bench_output import emit_json, pyplot
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "data")
 DATASETS = {
@@ -93,15 +95,9 @@ def main():
                     results.append(row)
                     print(json.dumps(row), file=sys.stderr)
     out = {"view": " ".join(VIEW), "frames": args.frames, "results": results}
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        open(args.json, "w").write(text + "\n")
+    emit_json(out, args.json)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         groups = sorted({(r["dataset"], r["size"]) for r in results})
         fig, axes = plt.subplots(1, len(groups), figsize=(5 * len(groups), 4.2), squeeze=False)
         for ax, (name, wh) in zip(axes[0], groups):
