@@ -1108,8 +1108,8 @@ TEST(FastExtinction, LaneVersionsHaveTheScalarBits) {
         const DoubleLanes a = {opacities[i], opacities[i + 1], opacities[i + 2], opacities[i + 3]};
         const DoubleLanes lanes = g.lanes(a);
         const DoubleLanes y = a * 0.5; // depths in [0, 1/2]
-        const DoubleLanes e7 = expm1NegativeTaylorOf<7>(y), e12 = expm1NegativeTaylorOf<12>(y);
-        const DoubleLanes half = expm1NegativeUpToHalfOf(y);
+        const DoubleLanes e7 = expm1NegativeTaylor<7>(y), e12 = expm1NegativeTaylor<12>(y);
+        const DoubleLanes half = expm1NegativeUpToHalf(y);
         for (int j = 0; j < 4; ++j) {
             const double scalar = g(a[j]), lane = lanes[j];
             ASSERT_EQ(std::memcmp(&scalar, &lane, sizeof lane), 0) << "a = " << a[j];

@@ -347,7 +347,7 @@ template <int kPairs, bool kCenter, int kTerms, int kExpTerms, typename T>
 [[gnu::always_inline]] inline T fastTransmittanceDeficitLanes(const GaussRule &rule, T beta, T g0, T rho) {
     static_assert(kTerms == 5 || kTerms == 8, "the two node series of the fast path");
     static_assert(kExpTerms == 7 || kExpTerms == 12, "the two node exponentials");
-    auto nodeExp = [](T y) __attribute__((always_inline)) { return expm1NegativeTaylorOf<kExpTerms>(y); };
+    auto nodeExp = [](T y) __attribute__((always_inline)) { return expm1NegativeTaylor<kExpTerms>(y); };
     auto evenPart = [](T z) __attribute__((always_inline)) {
         if constexpr (kTerms == 5) return 1.0 / 2 + z * (1.0 / 12 + z * (1.0 / 30));
         else return (1.0 / 2 + z * (1.0 / 12)) + (z * z) * (1.0 / 30 + z * (1.0 / 56));
@@ -906,10 +906,10 @@ struct AccurateIntegrator::BlockKernel {
         const GaussRule *const *rules = self.fastRules_.rules; // n = 3, 4, 5
         Lanes absorbed, sum;
         if (flags & 4) { // a deep lane: the deep box's configuration, n = 5
-            absorbed = deep ? -expm1NegativeUpToHalfOf(depth) : -expm1NegativeTaylorOf<12>(depth);
+            absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
             sum = deficit<2, true, 8, 12>(*rules[2], beta, g0, rho);
         } else {
-            absorbed = -expm1NegativeTaylorOf<12>(depth);
+            absorbed = -expm1NegativeTaylor<12>(depth);
             if (flags & 8) { // a dense lane: n = 4 if every lane has nu' <= 1/2, else n = 5
                 sum = (flags & 16) ? deficit<2, true, 8, 7>(*rules[2], beta, g0, rho)
                                    : deficit<2, false, 8, 7>(*rules[1], beta, g0, rho);

@@ -76,10 +76,12 @@ class ExtinctionTable {
         const Int64Lanes direct = a <= kDirectLimit;
         const DoubleLanes zero = {0, 0, 0, 0}, one = {1, 1, 1, 1};
         const DoubleLanes aKnot = direct ? zero : 1 - wKnot, invW = direct ? one : 1 / wKnot;
-        return (direct ? zero : gKnot) + seriesLOf((a - aKnot) * invW);
+        return (direct ? zero : gKnot) + seriesL((a - aKnot) * invW);
     }
-    // seriesL for a double or a GCC vector of doubles, the same expression (the same bits per lane).
-    template <typename T> [[gnu::always_inline]] static T seriesLOf(T v) {
+    // L(v) = v + v^2/2 + ... + v^6/6 by Estrin's scheme (a shorter dependency chain than Horner; see
+    // expm1NegativeTaylor below): the look-up and this series start every segment's critical path. For a
+    // double or a GCC vector of doubles: the same expression, so each lane has the scalar bits.
+    template <typename T> [[gnu::always_inline]] static T seriesL(T v) {
         const T v2 = v * v;
         return v * ((1 + v * (1.0 / 2)) + v2 * ((1.0 / 3 + v * (1.0 / 4)) + v2 * (1.0 / 5 + v * (1.0 / 6))));
     }
@@ -87,12 +89,6 @@ class ExtinctionTable {
 
   private:
     ExtinctionTable();
-    // L(v) = v + v^2/2 + ... + v^6/6 by Estrin's scheme (a shorter dependency chain than Horner; see
-    // expm1NegativeTaylor below): the look-up and this series start every segment's critical path.
-    static double seriesL(double v) {
-        const double v2 = v * v;
-        return v * ((1 + v * (1.0 / 2)) + v2 * ((1.0 / 3 + v * (1.0 / 4)) + v2 * (1.0 / 5 + v * (1.0 / 6))));
-    }
     struct Knot {
         double a = 0, g = 0, invW = 1; // a_k = 1 - w_k (exact: w_k has at most 28 significant bits), g(a_k), 1 / w_k
     };
@@ -110,37 +106,15 @@ constexpr double kExpm1RelativeError = 2e-17;
 // is about 5 multiply-adds instead of K. Rounding: every partial sum is dominated by its leading
 // coefficient (|x| <= 1/2), so the result keeps a few ulps like Horner's (tested against long double in
 // integrator_test).
-template <int kTerms> inline double expm1NegativeTaylor(double y) {
+// For a double or a GCC vector of doubles (lane-wise, for the block path of AccurateIntegrator::addSegments):
+// the same expression, so each lane has the scalar bits (FastExtinction.LaneVersionsHaveTheScalarBits).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <int kTerms, typename T> [[gnu::always_inline]] inline T expm1NegativeTaylor(T y) {
     static_assert(kTerms == 7 || kTerms == 12, "the two orders the integrator uses");
     constexpr double c0 = 1.0, c1 = 1.0 / 2, c2 = 1.0 / 6, c3 = 1.0 / 24, c4 = 1.0 / 120, c5 = 1.0 / 720,
                      c6 = 1.0 / 5040, c7 = 1.0 / 40320, c8 = 1.0 / 362880, c9 = 1.0 / 3628800,
                      c10 = 1.0 / 39916800, c11 = 1.0 / 479001600; // c_j = 1 / (j + 1)!
-    const double x = -y, x2 = x * x, x4 = x2 * x2;
-    const double q03 = (c0 + c1 * x) + x2 * (c2 + c3 * x);
-    if constexpr (kTerms == 7) {
-        return x * (q03 + x4 * ((c4 + c5 * x) + x2 * c6));
-    } else {
-        const double x8 = x4 * x4;
-        const double q47 = (c4 + c5 * x) + x2 * (c6 + c7 * x), q811 = (c8 + c9 * x) + x2 * (c10 + c11 * x);
-        return x * ((q03 + x4 * q47) + x8 * q811);
-    }
-}
-
-inline double expm1Negative(double y) {
-    if (!(y <= kExpm1SeriesLimit)) return std::expm1(-y);
-    return expm1NegativeTaylor<12>(y);
-}
-
-// expm1NegativeTaylor for a double or a GCC vector of doubles (lane-wise; the block path of
-// AccurateIntegrator::addSegments): the same expression, so each lane has expm1NegativeTaylor's bits
-// (FastExtinction.LaneVersionsHaveTheScalarBits).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-template <int kTerms, typename T> [[gnu::always_inline]] inline T expm1NegativeTaylorOf(T y) {
-    static_assert(kTerms == 7 || kTerms == 12, "the two orders the integrator uses");
-    constexpr double c0 = 1.0, c1 = 1.0 / 2, c2 = 1.0 / 6, c3 = 1.0 / 24, c4 = 1.0 / 120, c5 = 1.0 / 720,
-                     c6 = 1.0 / 5040, c7 = 1.0 / 40320, c8 = 1.0 / 362880, c9 = 1.0 / 3628800,
-                     c10 = 1.0 / 39916800, c11 = 1.0 / 479001600;
     const T x = -y, x2 = x * x, x4 = x2 * x2;
     const T q03 = (c0 + c1 * x) + x2 * (c2 + c3 * x);
     if constexpr (kTerms == 7) {
@@ -151,18 +125,22 @@ template <int kTerms, typename T> [[gnu::always_inline]] inline T expm1NegativeT
         return x * ((q03 + x4 * q47) + x8 * q811);
     }
 }
+#pragma GCC diagnostic pop
+
+inline double expm1Negative(double y) {
+    if (!(y <= kExpm1SeriesLimit)) return std::expm1(-y);
+    return expm1NegativeTaylor<12>(y);
+}
 
 // e^-y - 1 for 0 <= y <= 2 kExpm1SeriesLimit = 1/2 without libm: u = e^(-y/2) - 1 by the series (same
 // relative bound kExpm1RelativeError, y/2 <= 1/4), then e^-y - 1 = (1 + u)^2 - 1 = u (2 + u); u < 0 < 2 + u,
 // so the product adds only rounding (a few ulps), no cancellation.
 constexpr double kExpm1HalvedLimit = 2 * kExpm1SeriesLimit;
-inline double expm1NegativeUpToHalf(double y) {
-    const double u = expm1NegativeTaylor<12>(0.5 * y);
-    return u * (2 + u);
-}
-// The same, lane-wise (the same bits per lane).
-template <typename T> [[gnu::always_inline]] inline T expm1NegativeUpToHalfOf(T y) {
-    const T u = expm1NegativeTaylorOf<12>(0.5 * y);
+// For a double or lanes (the same bits per lane).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <typename T> [[gnu::always_inline]] inline T expm1NegativeUpToHalf(T y) {
+    const T u = expm1NegativeTaylor<12>(0.5 * y);
     return u * (2 + u);
 }
 #pragma GCC diagnostic pop
