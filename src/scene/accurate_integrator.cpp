@@ -782,9 +782,9 @@ namespace {
 using Lanes = DoubleLanes;
 using LaneBits = Int64Lanes;
 constexpr int kLanes = 4;
-// TransferFunctionTable::pieceIndex counts up to this many boundaries (its kCountedBoundaries); the block
-// path counts lane-wise up to the same number, and calls pieceIndex per lane beyond.
-constexpr size_t kCountedBoundaries = 8;
+// TransferFunctionTable::pieceIndex counts up to this many boundaries; the block path counts lane-wise up to
+// the same number, and calls pieceIndex per lane beyond.
+constexpr size_t kCountedBoundaries = size_t(TransferFunctionTable::kCountedBoundaries);
 
 [[gnu::always_inline]] inline Lanes broadcast(double x) { return Lanes{x, x, x, x}; }
 [[gnu::always_inline]] inline Lanes absLanes(Lanes x) { // fabs: clear the sign bit

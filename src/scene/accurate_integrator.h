@@ -73,13 +73,15 @@ class TransferFunctionTable {
     }
     double unitDistance() const { return unitDistance_; }
 
+    // Up to this many boundaries the look-up counts them (cheaper than the grid's two dependent loads:
+    // the midpoint integrator, whose look-up starts a chain of two libm calls, measured 8% slower with
+    // the grid on the 3-boundary default map). The accurate integrator's block path counts lane-wise up
+    // to the same number.
+    static constexpr int kCountedBoundaries = 8;
+
   private:
     // Enough cells that a cell rarely holds a boundary when the boundaries are spread about evenly; the
     // cap keeps a map of thousands of points to a table of 64 KiB.
-    // Up to this many boundaries the look-up counts them (cheaper than the grid's two dependent loads:
-    // the midpoint integrator, whose look-up starts a chain of two libm calls, measured 8% slower with
-    // the grid on the 3-boundary default map).
-    static constexpr int kCountedBoundaries = 8;
     static constexpr int kGridCellsPerBoundary = 8;
     static constexpr int kMaxGridCells = 16384;
     void buildGrid();
