@@ -1052,6 +1052,34 @@ TEST(BlockPath, LanesAreWithinTheBoundOfTheReferenceAndGiveTheScalarOpacity) {
     EXPECT_GT(shortBlocks, 20u);
 }
 
+// addSegmentsWith(isa) against the baseline: the same returned count and the same pixel bits, on the rays of
+// randomRay over random maps and the thresholds of early termination (blockSegmentColors compares the
+// lanes alone, above).
+TEST(BlockPath, Avx2GivesTheBaselineBitsThroughComposition) {
+    using Isa = AccurateIntegrator::BlockIsa;
+    if (!AccurateIntegrator::avx2Available()) GTEST_SKIP() << "this CPU has no AVX2";
+    std::mt19937_64 rng(20261223);
+    int segments = 0;
+    for (int t = 0; t < 16; ++t) {
+        const TransferFunction tf = randomTf(rng);
+        const AccurateIntegrator accurate(tf);
+        for (int ray = 0; ray < 16; ++ray) {
+            const std::vector<RaySegment> segs = randomRay(rng, tf.unitDistance(), size_t(1 + ray * 5));
+            segments += int(segs.size());
+            for (double terminateBelow : {0.0, 1e-3, 0.3}) {
+                Rgba baseline{0.0, -0.0, 0.0, 0.0}, avx2 = baseline;
+                const size_t baselineDone =
+                    accurate.addSegmentsWith(Isa::kBaseline, segs.data(), segs.size(), baseline, terminateBelow);
+                const size_t avx2Done =
+                    accurate.addSegmentsWith(Isa::kAvx2, segs.data(), segs.size(), avx2, terminateBelow);
+                ASSERT_EQ(avx2Done, baselineDone) << "map " << t << " ray " << ray;
+                EXPECT_TRUE(sameBits(avx2, baseline)) << "map " << t << " ray " << ray;
+            }
+        }
+    }
+    std::printf("[ measured ] AVX2 through composition: %d segments, the baseline's bits\n", segments);
+}
+
 TEST(BlockPath, TerminationStopsAtTheSameSegmentAsTheLoop) {
     // 30 segments of opacity about 0.2 each: 1 - acc.a falls by a factor 0.8 per segment, so each threshold
     // stops the walk at a known segment; the thresholds put the stop at every position of a block and in the
