@@ -17,3 +17,7 @@ endif()
 add_executable(make_golden_mesh make_golden_mesh.cpp)
 target_link_libraries(make_golden_mesh PRIVATE tetscan_mesh tetscan_core nlohmann_json::nlohmann_json)
 add_dependencies(tetscan make_golden_mesh)
+
+# bench_frame: the render phase of one frame repeated in one process (docs/performance.md).
+add_executable(bench_frame bench_frame.cpp)
+target_link_libraries(bench_frame PRIVATE tetscan_render tetscan_scene tetscan_validation tetscan_mesh tetscan_core)

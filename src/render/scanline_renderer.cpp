@@ -17,9 +17,10 @@ namespace tetscan {
 
 namespace {
 
-// A span of one screen triangle on the current scanline, with its linear forms evaluated at the row's v
-// (what remains is linear in u).
-struct Span {
+// A span of one screen triangle on the current scanline, split by who reads it. Its geometry is what the
+// per-pixel update of its crossing reads (the linear forms evaluated at the row's v, so what remains is
+// linear in px or u); its topology is read when the span starts or ends and by the eye-inside segment.
+struct SpanGeometry {
     // Edge functions of the triangle on this row (ScreenTriangle::edge): w_k(px) = edgeRow[k] + edgePerX[k] * px,
     // the unnormalised barycentric weight of vertex k, evaluated from the same fixed origin for every pixel;
     // clamped at 0, they make the crossing's depth a convex combination of the vertex depths, even for a
@@ -27,24 +28,27 @@ struct Span {
     double edgeRow[3], edgePerX[3], depth[3];
     // The weights' rounding bound on this row: boundRow + boundPerX * px (the three edges' bounds summed).
     double boundRow, boundPerX;
-    const ScreenTriangle *triangle; // for the exact plane depth of an ill-conditioned crossing
-    double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
     // The face's field along the ray (ScreenTriangle): s = sB + sBu u + t (sT + sTu u).
     double sB, sBu, sT, sTu;
-    double cellFrom, cellTo;
-    uint64_t chainStep;       // tetHash(toTet) - tetHash(fromTet), for the chain check
-    int32_t fromTet, toTet;
-    uint32_t faceId;
-    bool boundary;   // one side is outside the mesh
-    int first, last; // covered columns [first, last]
+    const ScreenTriangle *triangle; // for the plane depth of an ill-conditioned crossing
+    int last;                       // last covered column
 };
 
-// One crossing of the current pixel's z-list.
+struct SpanTopology {
+    double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
+    double cellFrom, cellTo;
+    uint64_t chainStep; // tetHash(toTet) - tetHash(fromTet), for the chain check
+    bool boundary;      // one side is outside the mesh
+};
+
+// One crossing of the current pixel's z-list, with the tets on both sides (what the tie repair and the
+// chain walk read, kept here so that they need not look the span up).
 struct Crossing {
     double t;   // ray parameter (world distance / |D|)
     double s;   // scalar at the crossing
     uint32_t faceId;
     uint32_t span;
+    int32_t fromTet, toTet;
 };
 
 inline bool crossingBefore(const Crossing &a, const Crossing &b) {
@@ -60,8 +64,9 @@ inline uint64_t tetHash(int32_t tet) {
     return h ^ (h >> 31);
 }
 
-// How many active triangles ahead of the one being spanned are prefetched: enough to cover a memory
-// latency (~100 ns) with the ~20 ns one triangle takes, few enough that the lines are still in L1.
+// How many active triangles ahead of the one being spanned are prefetched: enough to cover a cache miss
+// (~100 ns from memory, less from L3) with the ~20 ns one triangle takes, few enough that the lines are still
+// in L1.
 constexpr size_t kPrefetchAhead = 6;
 
 inline void prefetch(const ScreenTriangle &st) {
@@ -106,7 +111,7 @@ constexpr double kTieTolerance = 1e-9;
 // Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties
 // (a ray through a shared edge or vertex) are then walked in the order a slightly shifted ray would see.
 // Only reorders inside tie groups; a consistent sorted list is left unchanged.
-void repairTies(Crossing *z, size_t m, const std::vector<Span> &spans) {
+void repairTies(Crossing *z, size_t m) {
     size_t k = 0;
     while (k < m) {
         size_t end = k + 1;
@@ -114,28 +119,61 @@ void repairTies(Crossing *z, size_t m, const std::vector<Span> &spans) {
         while (end < m && z[end].t <= limit) ++end;
         if (end - k > 1) {
             // Start of the group: continues from the tet before it, or is entered by no other group member.
-            int32_t cur = k > 0 ? spans[z[k - 1].span].toTet : kOutside;
+            int32_t cur = k > 0 ? z[k - 1].toTet : kOutside;
             bool known = k > 0;
             for (size_t a = k; a < end; ++a) {
                 size_t pick = end;
                 for (size_t b = a; b < end && pick == end; ++b) {
-                    const int32_t from = spans[z[b].span].fromTet;
+                    const int32_t from = z[b].fromTet;
                     if (known) {
                         if (from == cur) pick = b;
                         continue;
                     }
                     bool entered = false;
-                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && spans[z[c].span].toTet == from;
+                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && z[c].toTet == from;
                     if (!entered) pick = b;
                 }
                 if (pick == end) break; // no continuation: leave the rest of the group sorted
                 std::rotate(z + a, z + pick, z + pick + 1);
-                cur = spans[z[a].span].toTet;
+                cur = z[a].toTet;
                 known = true;
             }
         }
         k = end;
     }
+}
+
+// The depth of a crossing whose barycentric weights the rounding does not determine (a face whose plane
+// nearly contains the ray, all weights within rounding of 0, or a small face far from the eye, whose edge
+// functions cancel): the plane intersection, kept on the face; in double where its own bound is as tight as
+// the weights' would have to be (kWeightConditioning of the face's depth range), else exact. Rare, so kept
+// out of line.
+__attribute__((noinline)) double planeCrossingDepth(const SpanGeometry &g, double px, double py) {
+    const ScreenTriangle &st = *g.triangle;
+    const Vec3 *p = st.source->p;
+    const double lo = std::min({g.depth[0], g.depth[1], g.depth[2]});
+    const double hi = std::max({g.depth[0], g.depth[1], g.depth[2]});
+    double bound = INFINITY;
+    double plane = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, bound);
+    if (!(bound <= kWeightConditioning * (hi - lo))) plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
+    return plane >= lo ? (plane <= hi ? plane : hi) : lo; // also maps NaN to lo
+}
+
+// The crossing of span g at pixel (px, py) (u = the pixel's u): depth from the clamped weights, whose
+// rounding moves each barycentric coordinate by up to bound / sum; beyond kWeightConditioning the plane
+// depth instead. Then the face's field at that depth.
+inline void placeCrossing(Crossing &c, const SpanGeometry &g, double px, double py, double u) {
+    double w[3];
+    for (int k = 0; k < 3; ++k) {
+        const double wk = g.edgeRow[k] + g.edgePerX[k] * px;
+        w[k] = wk > 0 ? wk : 0.0;
+    }
+    const double sum = w[0] + w[1] + w[2];
+    double t = (w[0] * g.depth[0] + w[1] * g.depth[1] + w[2] * g.depth[2]) / sum;
+    if (__builtin_expect(!(sum * kWeightConditioning > g.boundRow + g.boundPerX * px), 0))
+        t = planeCrossingDepth(g, px, py);
+    c.t = t;
+    c.s = g.sB + g.sBu * u + t * (g.sT + g.sTu * u);
 }
 
 } // namespace
@@ -159,23 +197,64 @@ RenderStats ScanlineRenderer::renderTile(const std::vector<RenderTriangle> &tria
     return renderInto(triangles, region, tile, region.x0, region.y0, showProgress);
 }
 
-// The set-up triangles of a region, each in the y-bucket of its first row (counting sort, stable). They
-// are stored in parts, one per set-up thread (contiguous ranges of the faces, in face order), and the
-// buckets and active lists point into them.
+// A face that TriangleSetup::bounds accepted for the region, waiting in the y-bucket of its first row with
+// what bounds() found, so that completing its set-up when it becomes active need not repeat it.
+struct ScanlineRenderer::PendingTriangle {
+    const RenderTriangle *source;
+    double depth[3];
+    int orientation;
+    int rowBegin, rowEnd, colBegin, colEnd;
+};
+
+// The faces of a region, each in the y-bucket of its first row (counting sort, stable). They are stored in
+// parts, one per bounds thread (contiguous ranges of the faces, in face order), and the buckets point
+// into them. A face is set up completely only when a strip reaches its first row (ScanlineRenderer::
+// renderStrip), into a slot that is reused once it ends: the screen triangles alive at once are the active
+// set (about 10,000 on Blunt Fin at 512 x 512, 4 MB) rather than every face of the frame (230,000, 80 MB
+// of fresh pages, which cost more than setting them up on this kind of machine; docs/performance.md).
 struct ScanlineRenderer::Buckets {
     Region region;
-    std::vector<std::vector<ScreenTriangle, HugePageAllocator<ScreenTriangle>>> parts;
-    std::vector<uint32_t> bucketStart; // triangles first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
-    std::vector<const ScreenTriangle *> byRow;
+    std::vector<std::vector<PendingTriangle, HugePageAllocator<PendingTriangle>>> parts;
+    std::vector<uint32_t> bucketStart; // faces first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
+    std::vector<const PendingTriangle *> byRow;
+    size_t slotBound = 0; // screen triangles a strip holds at once, at most (faces of the previous row + new ones)
     Progress *progress = nullptr;
 };
 
-// A strip of rows [y0, y1) rendered by one task, with the active list of its first row.
+// A worker thread's buffers, reused from strip to strip and row to row: on a VM, fresh pages cost more than
+// the work done in them.
+struct ScanlineRenderer::RowScratch {
+    std::vector<ScreenTriangle> slots; // the strip's screen triangles, reused once a face has ended
+    std::vector<uint32_t> freeSlots, active; // slot numbers
+    std::vector<SpanGeometry> geometry;      // the row's spans
+    std::vector<SpanTopology> topology;
+    std::vector<int> firsts;            // their first covered columns
+    std::vector<Crossing> starts;       // a crossing ready for each span, tets filled in
+    std::vector<uint32_t> spanOrder;    // spans bucket-sorted by left end
+    std::vector<uint32_t> xBucket, fill;
+    std::vector<Crossing> zlist;
+    std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back
+};
+
+// A strip of rows [y0, y1) rendered by one task, with the faces active on its first row that entered an
+// earlier bucket.
 struct ScanlineRenderer::Strip {
     int y0 = 0, y1 = 0;
-    std::vector<const ScreenTriangle *> active;
+    std::vector<const PendingTriangle *> active;
     RenderStats stats;
 };
+
+namespace {
+
+// Strips per thread when a region is rendered by several: each strip completes the set-up of the faces
+// already active on its first row once more, so few strips, sized by estimated work (below) so that
+// dynamic assignment still evens them out.
+constexpr int kStripsPerThread = 4;
+// Estimated cost of a face's span on one row, in candidate pixels (span set-up against per-pixel work; for
+// the strip sizes only, which cannot change a pixel).
+constexpr double kSpanCostInPixels = 8;
+
+} // namespace
 
 RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
                                          int originX, int originY, bool showProgress) const {
@@ -189,8 +268,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     if (region.empty()) return stats;
     const int rows = region.y1 - region.y0;
 
-    // Set-up, view culling and y-buckets: a screen triangle enters the bucket of its first row in the
-    // region if its candidate rows and columns meet the region.
+    // Bounds, view culling and y-buckets: a face enters the bucket of its first row in the region if its
+    // candidate rows and columns meet the region.
     Buckets b;
     b.region = region;
     b.bucketStart.assign(size_t(rows) + 1, 0);
@@ -204,15 +283,16 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         part.reserve(end - begin);
         ScreenTriangle st;
         for (size_t i = begin; i < end; ++i) {
-            if (!setup_.setup(triangles[i], st)) continue;
+            if (!setup_.bounds(triangles[i], st)) continue;
             if (st.rowEnd <= region.y0 || st.rowBegin >= region.y1) continue;
             if (st.colEnd <= region.x0 || st.colBegin >= region.x1) continue;
-            part.push_back(st);
+            part.push_back({&triangles[i], {st.depth[0], st.depth[1], st.depth[2]}, st.orientation, st.rowBegin,
+                            st.rowEnd, st.colBegin, st.colEnd});
         }
     });
-    auto bucketOf = [&](const ScreenTriangle &st) { return size_t(std::max(st.rowBegin, region.y0) - region.y0); };
+    auto bucketOf = [&](const PendingTriangle &p) { return size_t(std::max(p.rowBegin, region.y0) - region.y0); };
     for (const auto &part : b.parts) {
-        for (const ScreenTriangle &st : part) ++b.bucketStart[bucketOf(st)];
+        for (const PendingTriangle &p : part) ++b.bucketStart[bucketOf(p)];
         stats.triangles += part.size();
     }
     {
@@ -225,27 +305,60 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         b.byRow.resize(stats.triangles);
         std::vector<uint32_t> fill(b.bucketStart.begin(), b.bucketStart.end() - 1);
         for (const auto &part : b.parts)
-            for (const ScreenTriangle &st : part) b.byRow[fill[bucketOf(st)]++] = &st;
+            for (const PendingTriangle &p : part) b.byRow[fill[bucketOf(p)]++] = &p;
     }
     stats.setupCpuSeconds = threadCpuSeconds() - cpu0 + setupWorkerCpu;
 
-    // Strips of rows, several per thread so that uneven rows even out. Each strip starts from the active
-    // list of its first row, taken from one sweep of the inter-scanline update (cheap: no spans).
-    const int stripCount = threads == 1 ? 1 : std::min(rows, threads * 16);
+    // Strips of rows, several per thread so that uneven rows even out, cut at equal shares of the estimated
+    // work (candidate pixels plus a span cost per face and row). Each strip starts from the faces active on
+    // its first row, taken from one sweep of the inter-scanline update (cheap: no set-up, no spans).
+    const int stripCount = threads == 1 ? 1 : std::min(rows, threads * kStripsPerThread);
     std::vector<Strip> strips(static_cast<size_t>(stripCount));
     {
-        std::vector<const ScreenTriangle *> active;
+        // Row r's estimated work is rowWork[r] after the prefix sum; strip k starts at the first row where the
+        // work before it reaches k / stripCount of the total (every strip at least one row).
+        // The faces alive on row r are counted the same way (activeCount), for the size of the slot pools.
+        std::vector<double> rowWork(size_t(rows) + 1, 0.0);
+        std::vector<int64_t> activeCount(size_t(rows) + 1, 0);
+        for (const auto &part : b.parts)
+            for (const PendingTriangle &p : part) {
+                const int r0 = std::max(p.rowBegin, region.y0) - region.y0, r1 = std::min(p.rowEnd, region.y1) - region.y0;
+                const double w = std::min(p.colEnd, region.x1) - std::max(p.colBegin, region.x0) + kSpanCostInPixels;
+                rowWork[size_t(r0)] += w;
+                rowWork[size_t(r1)] -= w;
+                ++activeCount[size_t(r0)];
+                --activeCount[size_t(r1)];
+            }
+        double total = 0;
+        for (int r = 0; r < rows; ++r) {
+            if (r > 0) rowWork[size_t(r)] += rowWork[size_t(r - 1)];
+            if (r > 0) activeCount[size_t(r)] += activeCount[size_t(r - 1)];
+            total += rowWork[size_t(r)];
+            const int64_t entering = b.bucketStart[size_t(r) + 1] - b.bucketStart[size_t(r)];
+            b.slotBound = std::max(b.slotBound, size_t((r > 0 ? activeCount[size_t(r - 1)] : 0) + entering));
+        }
+        std::vector<int> stripStart(size_t(stripCount) + 1, region.y1);
+        stripStart[0] = region.y0;
+        double before = 0;
+        int r = 0;
+        for (int k = 1; k < stripCount; ++k) {
+            const double share = total * k / stripCount;
+            const int previous = r;
+            while (r < rows - (stripCount - k) && (r <= previous || before < share)) before += rowWork[size_t(r++)];
+            stripStart[size_t(k)] = region.y0 + r;
+        }
+        std::vector<const PendingTriangle *> active;
         int row = region.y0;
         for (int k = 0; k < stripCount; ++k) {
             Strip &s = strips[size_t(k)];
-            s.y0 = region.y0 + int(int64_t(rows) * k / stripCount);
-            s.y1 = region.y0 + int(int64_t(rows) * (k + 1) / stripCount);
+            s.y0 = stripStart[size_t(k)];
+            s.y1 = stripStart[size_t(k) + 1];
             for (; row < s.y0; ++row) {
                 const size_t r = size_t(row - region.y0);
                 for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);
                 size_t keep = 0;
-                for (const ScreenTriangle *st : active)
-                    if (st->rowEnd > row + 1) active[keep++] = st;
+                for (const PendingTriangle *p : active)
+                    if (p->rowEnd > row + 1) active[keep++] = p;
                 active.resize(keep);
             }
             s.active = active;
@@ -258,7 +371,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     // pixel (each is computed from fixed origins), so the image is the same bits for any thread count.
     std::atomic<size_t> next{0};
     const double workerCpu = setupWorkerCpu + runOnThreads(threads, [&](int) {
-        for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], image, originX, originY);
+        RowScratch scratch;
+        for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], scratch, image, originX, originY);
     });
     progress.finish();
     for (const Strip &s : strips) {
@@ -275,7 +389,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     return stats;
 }
 
-void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image, int originX, int originY) const {
+void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &scratch, Image &image, int originX,
+                                   int originY) const {
     const Region &region = b.region;
     const int width = camera_.width(), height = camera_.height();
     const int cols = region.x1 - region.x0;
@@ -283,69 +398,98 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
     const double terminateBelow = options_.terminationTransmittance;
     const double nearDepth = setup_.nearDepth();
     RenderStats &stats = strip.stats;
-    std::vector<const ScreenTriangle *> &active = strip.active;
-    std::vector<Span> spans;
-    std::vector<uint32_t> spanOrder; // spans bucket-sorted by left end
-    std::vector<uint32_t> xBucket(size_t(cols) + 1);
-    std::vector<uint32_t> fill;
-    std::vector<Crossing> zlist;
-    std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back (reused)
+    std::vector<ScreenTriangle> &slots = scratch.slots;
+    std::vector<uint32_t> &freeSlots = scratch.freeSlots, &active = scratch.active;
+    slots.clear();
+    slots.reserve(b.slotBound);
+    freeSlots.clear();
+    active.clear();
+    auto activate = [&](const PendingTriangle &p) {
+        uint32_t slot;
+        if (freeSlots.empty()) {
+            slot = uint32_t(slots.size());
+            slots.emplace_back();
+        } else {
+            slot = freeSlots.back();
+            freeSlots.pop_back();
+        }
+        ScreenTriangle &st = slots[slot];
+        for (int k = 0; k < 3; ++k) st.depth[k] = p.depth[k];
+        st.orientation = p.orientation;
+        st.rowBegin = p.rowBegin, st.rowEnd = p.rowEnd, st.colBegin = p.colBegin, st.colEnd = p.colEnd;
+        setup_.completeSetup(*p.source, st);
+        active.push_back(slot);
+    };
+    for (const PendingTriangle *p : strip.active) activate(*p);
+    std::vector<SpanGeometry> &geometry = scratch.geometry;
+    std::vector<SpanTopology> &topology = scratch.topology;
+    std::vector<int> &firsts = scratch.firsts;
+    std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist;
+    std::vector<uint32_t> &spanOrder = scratch.spanOrder, &xBucket = scratch.xBucket, &fill = scratch.fill;
+    std::vector<RaySegment> &raySegments = scratch.raySegments;
+    xBucket.assign(size_t(cols) + 1, 0u);
 
     for (int j = strip.y0; j < strip.y1; ++j) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
-        for (uint32_t k = b.bucketStart[r]; k < b.bucketStart[r + 1]; ++k) active.push_back(b.byRow[k]);
+        for (uint32_t k = b.bucketStart[r]; k < b.bucketStart[r + 1]; ++k) activate(*b.byRow[k]);
         b.progress->advance();
         if (active.empty()) continue;
 
-        // x-spans of the active triangles on this scanline, in the same pass as dropping those that ended.
-        // A row's triangles are scattered over the screen array (face order), so the loop is bound by cache
-        // misses: each triangle is prefetched a few iterations ahead.
+        // x-spans of the active triangles on this scanline, in the same pass as dropping those that ended (their
+        // slots are reused). A row's triangles are scattered over the slots, so each is prefetched a few
+        // iterations ahead.
         const double v = 1.0 - (2.0 * j + 1.0) / height;
         const double py = j + 0.5;
-        spans.clear();
+        geometry.clear();
+        topology.clear();
+        firsts.clear();
+        starts.clear();
         size_t keep = 0;
         for (size_t a = 0; a < active.size(); ++a) {
-            if (a + kPrefetchAhead < active.size()) prefetch(*active[a + kPrefetchAhead]);
-            const ScreenTriangle &st = *active[a];
-            if (st.rowEnd <= j) continue;
-            active[keep++] = &st;
+            if (a + kPrefetchAhead < active.size()) prefetch(slots[active[a + kPrefetchAhead]]);
+            const ScreenTriangle &st = slots[active[a]];
+            if (st.rowEnd <= j) {
+                freeSlots.push_back(active[a]);
+                continue;
+            }
+            active[keep++] = active[a];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
-            Span sp;
-            sp.boundRow = sp.boundPerX = 0;
+            SpanGeometry g;
+            g.boundRow = g.boundPerX = 0;
             for (int k = 0; k < 3; ++k) {
                 const EdgeFunction &e = st.edge[k];
-                sp.edgeRow[k] = e.a + e.c * py; // as ScreenTriangle::covers evaluates it
-                sp.edgePerX[k] = e.b;
-                sp.depth[k] = st.depth[k];
-                sp.boundRow += e.boundA + e.boundC * py;
-                sp.boundPerX += e.boundB;
+                g.edgeRow[k] = e.a + e.c * py; // as ScreenTriangle::covers evaluates it
+                g.edgePerX[k] = e.b;
+                g.depth[k] = st.depth[k];
+                g.boundRow += e.boundA + e.boundC * py;
+                g.boundPerX += e.boundB;
             }
-            sp.triangle = &st;
-            sp.sB = st.sBase.c + st.sBase.cv * v, sp.sBu = st.sBase.cu;
-            sp.sT = st.sPerT.c + st.sPerT.cv * v, sp.sTu = st.sPerT.cu;
-            sp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
-            sp.fromPerU = st.fromSlope.cu;
-            sp.cellFrom = st.cellFrom;
-            sp.cellTo = st.cellTo;
-            sp.chainStep = tetHash(st.toTet) - tetHash(st.fromTet);
-            sp.fromTet = st.fromTet;
-            sp.toTet = st.toTet;
-            sp.faceId = st.faceId;
-            sp.boundary = st.fromTet == kOutside || st.toTet == kOutside;
-            sp.first = first;
-            sp.last = last;
-            spans.push_back(sp);
+            g.sB = st.sBase.c + st.sBase.cv * v, g.sBu = st.sBase.cu;
+            g.sT = st.sPerT.c + st.sPerT.cv * v, g.sTu = st.sPerT.cu;
+            g.triangle = &st;
+            g.last = last;
+            geometry.push_back(g);
+            SpanTopology tp;
+            tp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
+            tp.fromPerU = st.fromSlope.cu;
+            tp.cellFrom = st.cellFrom;
+            tp.cellTo = st.cellTo;
+            tp.chainStep = tetHash(st.toTet) - tetHash(st.fromTet);
+            tp.boundary = st.fromTet == kOutside || st.toTet == kOutside;
+            topology.push_back(tp);
+            firsts.push_back(first);
+            starts.push_back({0.0, 0.0, st.faceId, uint32_t(starts.size()), st.fromTet, st.toTet});
             stats.fragments += uint64_t(last - first + 1);
         }
         active.resize(keep);
-        stats.spans += spans.size();
-        if (spans.empty()) continue;
+        stats.spans += geometry.size();
+        if (geometry.empty()) continue;
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);
-        for (const Span &sp : spans) ++xBucket[size_t(sp.first - region.x0)];
+        for (const int first : firsts) ++xBucket[size_t(first - region.x0)];
         {
             uint32_t sum = 0;
             for (auto &c : xBucket) {
@@ -354,69 +498,47 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
                 sum += count;
             }
         }
-        spanOrder.resize(spans.size());
+        spanOrder.resize(geometry.size());
         fill.assign(xBucket.begin(), xBucket.end() - 1);
-        for (uint32_t k = 0; k < spans.size(); ++k) spanOrder[fill[size_t(spans[k].first - region.x0)]++] = k;
+        for (uint32_t k = 0; k < firsts.size(); ++k) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
 
         zlist.clear();
+        // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
+        // steps; docs/design.md), updated as spans start and end.
+        size_t boundaryCrossings = 0;
+        uint64_t chainSum = 0;
         size_t nextSpan = 0;
         float *row = image.pixel(0, j - originY);
         for (int i = region.x0; i < region.x1; ++i) {
             // Empty pixels cost nothing: jump to the next span's start.
             if (zlist.empty()) {
                 if (nextSpan == spanOrder.size()) break;
-                i = std::max(i, spans[spanOrder[nextSpan]].first);
+                i = std::max(i, firsts[spanOrder[nextSpan]]);
             }
             // Intra-scanline coherence: delete the spans that ended, insert those that start here,
             // recompute each crossing from fixed origins, then restore the order by insertion sort.
             const double u = (2.0 * i + 1.0) / width - 1.0;
             const double px = i + 0.5;
-            // One pass per crossing: its depth and scalar, and the order-independent sums of the chain check
-            // (boundary crossings and tet-hash steps; docs/design.md), taken while its span is at hand.
-            size_t boundaryCrossings = 0;
-            uint64_t chainSum = 0;
-            auto place = [&](Crossing &c, const Span &sp) {
-                double w[3];
-                for (int k = 0; k < 3; ++k) {
-                    const double wk = sp.edgeRow[k] + sp.edgePerX[k] * px;
-                    w[k] = wk > 0 ? wk : 0.0;
-                }
-                const double sum = w[0] + w[1] + w[2];
-                double t = (w[0] * sp.depth[0] + w[1] * sp.depth[1] + w[2] * sp.depth[2]) / sum;
-                // The weights' rounding moves each barycentric coordinate by up to bound / sum: beyond
-                // kWeightConditioning (a face whose plane nearly contains the ray, all weights within rounding
-                // of 0, or a small face far from the eye, whose edge functions cancel) the crossing is the
-                // plane intersection instead, kept on the face: in double where its own bound is as tight as
-                // the weights' would have to be (kWeightConditioning of the face's depth range), else exact.
-                if (!(sum * kWeightConditioning > sp.boundRow + sp.boundPerX * px)) {
-                    const ScreenTriangle &st = *sp.triangle;
-                    const Vec3 *p = st.source->p;
-                    const double lo = std::min({sp.depth[0], sp.depth[1], sp.depth[2]});
-                    const double hi = std::max({sp.depth[0], sp.depth[1], sp.depth[2]});
-                    double bound = INFINITY;
-                    double plane = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, bound);
-                    if (!(bound <= kWeightConditioning * (hi - lo))) plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
-                    t = plane >= lo ? (plane <= hi ? plane : hi) : lo; // also maps NaN to lo
-                }
-                c.t = t;
-                c.s = sp.sB + sp.sBu * u + t * (sp.sT + sp.sTu * u);
-                boundaryCrossings += sp.boundary ? 1 : 0;
-                chainSum += sp.chainStep;
-            };
             size_t n = 0;
             for (size_t k = 0; k < zlist.size(); ++k) {
                 Crossing c = zlist[k];
-                const Span &sp = spans[c.span];
-                if (sp.last < i) continue; // its span ended
-                place(c, sp);
+                const SpanGeometry &g = geometry[c.span];
+                if (g.last < i) { // its span ended
+                    boundaryCrossings -= topology[c.span].boundary ? 1 : 0;
+                    chainSum -= topology[c.span].chainStep;
+                    continue;
+                }
+                placeCrossing(c, g, px, py, u);
                 zlist[n++] = c;
             }
             zlist.resize(n);
-            while (nextSpan < spanOrder.size() && spans[spanOrder[nextSpan]].first == i) {
+            while (nextSpan < spanOrder.size() && firsts[spanOrder[nextSpan]] == i) {
                 const uint32_t id = spanOrder[nextSpan++];
-                Crossing c{0.0, 0.0, spans[id].faceId, id};
-                place(c, spans[id]);
+                Crossing c = starts[id];
+                placeCrossing(c, geometry[id], px, py, u);
                 zlist.push_back(c);
+                boundaryCrossings += topology[id].boundary ? 1 : 0;
+                chainSum += topology[id].chainStep;
             }
             // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
             // order barely changes. Those starting here are sorted apart and merged when there are many (a
@@ -425,25 +547,30 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             const size_t kept = n, added = zlist.size() - n;
             const size_t insertUpTo = added > kMergeAbove ? kept : zlist.size();
             for (size_t a = 1; a < insertUpTo; ++a) {
-                Crossing c = zlist[a];
+                if (!crossingBefore(zlist[a], zlist[a - 1])) continue;
+                const Crossing c = zlist[a];
                 size_t k = a;
-                while (k > 0 && crossingBefore(c, zlist[k - 1])) {
+                do {
                     zlist[k] = zlist[k - 1];
                     --k;
-                }
+                } while (k > 0 && crossingBefore(c, zlist[k - 1]));
                 zlist[k] = c;
             }
             if (added > kMergeAbove) {
-                std::sort(zlist.begin() + long(kept), zlist.end(), crossingBefore);
-                std::inplace_merge(zlist.begin(), zlist.begin() + long(kept), zlist.end(), crossingBefore);
+                // A lambda, not the function's address, so that the comparisons are inlined.
+                auto before = [](const Crossing &a, const Crossing &c) { return crossingBefore(a, c); };
+                std::sort(zlist.begin() + long(kept), zlist.end(), before);
+                std::inplace_merge(zlist.begin(), zlist.begin() + long(kept), zlist.end(), before);
             }
             // Crossings nearer than the near plane (in front of the orthographic eye plane) are not seen: a
             // prefix of the sorted list, so the rest of the chain stays whole.
             size_t seen = 0;
+            size_t seenBoundaryCrossings = boundaryCrossings;
+            uint64_t seenChainSum = chainSum;
             for (; seen < zlist.size() && zlist[seen].t < nearDepth; ++seen) {
-                const Span &sp = spans[zlist[seen].span]; // not seen: out of the chain sums
-                boundaryCrossings -= sp.boundary ? 1 : 0;
-                chainSum -= sp.chainStep;
+                const SpanTopology &tp = topology[zlist[seen].span]; // not seen: out of the chain sums
+                seenBoundaryCrossings -= tp.boundary ? 1 : 0;
+                seenChainSum -= tp.chainStep;
             }
             if (seen == zlist.size()) continue;
             ++stats.pixels;
@@ -452,7 +579,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             // sort restores the (t, face id) order, so what it starts from cannot change its result).
             Crossing *z = zlist.data() + seen;
             const size_t m = zlist.size() - seen;
-            repairTies(z, m, spans);
+            repairTies(z, m);
             double dirLength = 1.0;
             if (!orthographic) {
                 const double du = u * camera_.halfWidth(), dv = v * camera_.halfHeight();
@@ -460,38 +587,38 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, Image &image,
             }
             // Inside or outside is decided by the parity of boundary crossings, which the watertight
             // coverage rule counts exactly: the eye is inside iff the ray crosses the boundary an odd number
-            // of times. The tet chain (from -> to) serves cell values and the consistency check.
-            bool inside = (boundaryCrossings & 1) != 0;
-            const int32_t start = inside ? spans[z[0].span].fromTet : kOutside;
-            // A consistent crossing set telescopes: sum of h(to) - h(from) = h(last) - h(start) = -h(start).
-            if (chainSum + tetHash(start) != 0) {
-                ++stats.brokenChains;
-            } else {
-                // The set is consistent; walked in order, each crossing must leave the tet the next enters.
-                bool ordered = spans[z[0].span].fromTet == start;
-                for (size_t k = 0; ordered && k + 1 < m; ++k)
-                    ordered = spans[z[k].span].toTet == spans[z[k + 1].span].fromTet;
-                if (!ordered) ++stats.misordered; // a crossing at the wrong depth (docs/stress.md)
-            }
-            const Span &first = spans[z[0].span];
+            // of times. The tet chain (from -> to) serves cell values and the consistency check: a consistent
+            // crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) = -h(start); walked in
+            // order, each crossing must leave the tet the next enters.
+            bool inside = (seenBoundaryCrossings & 1) != 0;
+            const int32_t start = inside ? z[0].fromTet : kOutside;
+            bool ordered = z[0].fromTet == start;
             raySegments.clear();
             if (inside) {
                 // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
+                const SpanTopology &tp = topology[z[0].span];
                 const double t0 = z[0].t;
-                const double s0 = cellData_ ? first.cellFrom : z[0].s - t0 * (first.fromRow + first.fromPerU * u);
-                const double s1 = cellData_ ? first.cellFrom : z[0].s;
+                const double s0 = cellData_ ? tp.cellFrom : z[0].s - t0 * (tp.fromRow + tp.fromPerU * u);
+                const double s1 = cellData_ ? tp.cellFrom : z[0].s;
                 raySegments.push_back({s0, s1, t0 * dirLength});
             }
             for (size_t k = 0; k + 1 < m; ++k) {
-                const Span &sp = spans[z[k].span];
-                if (sp.boundary) inside = !inside;
+                const Crossing &c = z[k];
+                ordered = ordered && c.toTet == z[k + 1].fromTet;
+                if (c.fromTet == kOutside || c.toTet == kOutside) inside = !inside; // a boundary face
                 if (!inside) continue; // a gap in a non-convex mesh contributes nothing
-                const double len = std::max(z[k + 1].t - z[k].t, 0.0) * dirLength;
-                if (cellData_)
-                    raySegments.push_back({sp.cellTo, sp.cellTo, len});
-                else
-                    raySegments.push_back({z[k].s, z[k + 1].s, len});
+                const double len = std::max(z[k + 1].t - c.t, 0.0) * dirLength;
+                if (cellData_) {
+                    const double cell = topology[c.span].cellTo;
+                    raySegments.push_back({cell, cell, len});
+                } else {
+                    raySegments.push_back({c.s, z[k + 1].s, len});
+                }
             }
+            if (seenChainSum + tetHash(start) != 0)
+                ++stats.brokenChains;
+            else if (!ordered)
+                ++stats.misordered; // a crossing at the wrong depth (docs/stress.md)
             // One call for the whole ray (the accurate integrator computes several segments at once), with
             // early ray termination before each segment: what is left can add at most 1 - A per channel. The
             // first (eye-inside) segment is never stopped: acc is empty there and terminateBelow < 1.

@@ -54,7 +54,9 @@ struct RenderStats {
     int threads = 1;
     double renderSeconds = 0;  // wall time
     double renderCpuSeconds = 0; // CPU time, summed over the threads
-    double setupCpuSeconds = 0;  // of which projection and y-bucketing (thread CPU time)
+    // Of which projection, candidate pixels and y-bucketing (thread CPU time); the rest of a face's set-up
+    // (edge functions, linear forms) is done when it becomes active, in the row loop.
+    double setupCpuSeconds = 0;
 };
 
 class ScanlineRenderer {
@@ -80,10 +82,13 @@ class ScanlineRenderer {
     // Renders `region`; frame pixel (i, j) goes to image pixel (i - originX, j - originY).
     RenderStats renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image, int originX,
                            int originY, bool showProgress) const;
+    struct PendingTriangle;
     struct Buckets;
     struct Strip;
+    struct RowScratch;
     // Renders the rows of one strip, starting from the active list of its first row.
-    void renderStrip(const Buckets &buckets, Strip &strip, Image &image, int originX, int originY) const;
+    void renderStrip(const Buckets &buckets, Strip &strip, RowScratch &scratch, Image &image, int originX,
+                     int originY) const;
     const Camera &camera_;
     const SegmentIntegrator &integrator_;
     bool cellData_;

@@ -211,6 +211,11 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const 
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
     if (!bounds(tri, st)) return false;
+    completeSetup(tri, st);
+    return true;
+}
+
+void TriangleSetup::completeSetup(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Camera &cam = camera_;
     for (int k = 0; k < 3; ++k) {
         EdgeFunction e = rays_.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
@@ -254,7 +259,6 @@ bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Vec3 gradFrom = fromAbove ? tri.gradAbove : tri.gradBelow;
     st.fromSlope = cam.orthographic() ? LinearForm{dot(gradFrom, fw), 0, 0}
                                       : LinearForm{dot(gradFrom, fw), dot(gradFrom, ru), dot(gradFrom, rv)};
-    return true;
 }
 
 } // namespace tetscan

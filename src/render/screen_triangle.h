@@ -77,6 +77,11 @@ class TriangleSetup {
     // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
     // and routing, which need no edge functions.
     bool bounds(const RenderTriangle &tri, ScreenTriangle &out) const;
+    // The rest of setup() on a triangle that bounds() accepted: `out` must hold what bounds() wrote (its
+    // depths, orientation and candidate pixels); fills the edge functions, the linear forms and the tets.
+    // setup() is bounds() then this, so a renderer may bucket faces by bounds() alone and complete them
+    // when they become active.
+    void completeSetup(const RenderTriangle &tri, ScreenTriangle &out) const;
     const PixelRays &rays() const { return rays_; }
     // Crossings nearer than this (ray parameter) are not seen: 1e-9 of the scene radius in perspective, the
     // eye plane (0) in orthographic. The renderer drops them per ray, which keeps the rest of a chain whole.
