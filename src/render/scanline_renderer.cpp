@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <atomic>
+#include <emmintrin.h>
 #include <thread>
 
 namespace tetscan {
@@ -21,6 +22,7 @@ namespace {
 // per-pixel update of its crossing reads (the linear forms evaluated at the row's v, so what remains is
 // linear in px or u); its topology is read when the span starts or ends and by the eye-inside segment.
 struct SpanGeometry {
+    int last; // last covered column (first: in the same cache line as what follows)
     // Edge functions of the triangle on this row (ScreenTriangle::edge): w_k(px) = edgeRow[k] + edgePerX[k] * px,
     // the unnormalised barycentric weight of vertex k, evaluated from the same fixed origin for every pixel;
     // clamped at 0, they make the crossing's depth a convex combination of the vertex depths, even for a
@@ -31,7 +33,6 @@ struct SpanGeometry {
     // The face's field along the ray (ScreenTriangle): s = sB + sBu u + t (sT + sTu u).
     double sB, sBu, sT, sTu;
     const ScreenTriangle *triangle; // for the plane depth of an ill-conditioned crossing
-    int last;                       // last covered column
 };
 
 struct SpanTopology {
@@ -54,6 +55,22 @@ struct Crossing {
 inline bool crossingBefore(const Crossing &a, const Crossing &b) {
     return a.t < b.t || (a.t == b.t && a.faceId < b.faceId);
 }
+// The same as a function object, so that std::sort and std::merge inline the comparisons.
+constexpr auto before = [](const Crossing &a, const Crossing &b) { return crossingBefore(a, b); };
+
+// Sorts [z, z + n) by crossingBefore: O(n) when the order barely changes.
+inline void insertionSort(Crossing *z, size_t n) {
+    for (size_t a = 1; a < n; ++a) {
+        if (!crossingBefore(z[a], z[a - 1])) continue;
+        const Crossing c = z[a];
+        size_t k = a;
+        do {
+            z[k] = z[k - 1];
+            --k;
+        } while (k > 0 && crossingBefore(c, z[k - 1]));
+        z[k] = c;
+    }
+}
 
 // A 64-bit hash of a tet id (0 for the outside), for the order-independent chain check.
 inline uint64_t tetHash(int32_t tet) {
@@ -69,9 +86,10 @@ inline uint64_t tetHash(int32_t tet) {
 // in L1.
 constexpr size_t kPrefetchAhead = 6;
 
-inline void prefetch(const ScreenTriangle &st) {
-    const char *p = reinterpret_cast<const char *>(&st);
-    for (size_t offset = 0; offset < sizeof(ScreenTriangle); offset += 64) __builtin_prefetch(p + offset);
+// Prefetches every cache line of *object.
+template <class T> inline void prefetchLines(const T *object) {
+    const char *p = reinterpret_cast<const char *>(object);
+    for (size_t offset = 0; offset < sizeof(T); offset += 64) __builtin_prefetch(p + offset);
 }
 
 // Runs fn(w) for w = 0 .. threads - 1, w = 0 on the calling thread, and returns the CPU time of the others.
@@ -100,9 +118,9 @@ constexpr size_t kSetupFacesPerThread = 4096;
 // tie tolerance below. Ordinary faces sit near 1e-15; only faces whose plane nearly contains the ray exceed it.
 constexpr double kWeightConditioning = 1e-9;
 
-// More crossings than this starting at one pixel are sorted and merged rather than inserted one by one:
-// insertion costs O(n) each, a sort and merge O(q log q + n); below a few dozen insertion is faster.
-constexpr size_t kMergeAbove = 32;
+// More crossings than this starting at one pixel are sorted by std::sort rather than by insertion (O(q^2)
+// for q in random order; below a few dozen insertion is faster).
+constexpr size_t kSortAbove = 32;
 
 // Crossings closer than this in t (relative) are treated as simultaneous: far above the rounding error of
 // an interpolated depth (a few ulps) and far below any segment that can change a pixel (docs/design.md).
@@ -163,13 +181,13 @@ __attribute__((noinline)) double planeCrossingDepth(const SpanGeometry &g, doubl
 // rounding moves each barycentric coordinate by up to bound / sum; beyond kWeightConditioning the plane
 // depth instead. Then the face's field at that depth.
 inline void placeCrossing(Crossing &c, const SpanGeometry &g, double px, double py, double u) {
-    double w[3];
-    for (int k = 0; k < 3; ++k) {
-        const double wk = g.edgeRow[k] + g.edgePerX[k] * px;
-        w[k] = wk > 0 ? wk : 0.0;
-    }
-    const double sum = w[0] + w[1] + w[2];
-    double t = (w[0] * g.depth[0] + w[1] * g.depth[1] + w[2] * g.depth[2]) / sum;
+    // max(x, 0) as one maxsd: x > 0 ? x : 0 (also 0 for NaN and -0), without a branch.
+    auto positivePart = [](double x) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(x), _mm_setzero_pd())); };
+    const double w0 = positivePart(g.edgeRow[0] + g.edgePerX[0] * px);
+    const double w1 = positivePart(g.edgeRow[1] + g.edgePerX[1] * px);
+    const double w2 = positivePart(g.edgeRow[2] + g.edgePerX[2] * px);
+    const double sum = w0 + w1 + w2;
+    double t = (w0 * g.depth[0] + w1 * g.depth[1] + w2 * g.depth[2]) / sum;
     if (__builtin_expect(!(sum * kWeightConditioning > g.boundRow + g.boundPerX * px), 0))
         t = planeCrossingDepth(g, px, py);
     c.t = t;
@@ -232,7 +250,7 @@ struct ScanlineRenderer::RowScratch {
     std::vector<Crossing> starts;       // a crossing ready for each span, tets filled in
     std::vector<uint32_t> spanOrder;    // spans bucket-sorted by left end
     std::vector<uint32_t> xBucket, fill;
-    std::vector<Crossing> zlist;
+    std::vector<Crossing> zlist, added, merged; // the pixel's crossings; those starting there; both merged
     std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back
 };
 
@@ -424,7 +442,8 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     std::vector<SpanGeometry> &geometry = scratch.geometry;
     std::vector<SpanTopology> &topology = scratch.topology;
     std::vector<int> &firsts = scratch.firsts;
-    std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist;
+    std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
+                          &merged = scratch.merged;
     std::vector<uint32_t> &spanOrder = scratch.spanOrder, &xBucket = scratch.xBucket, &fill = scratch.fill;
     std::vector<RaySegment> &raySegments = scratch.raySegments;
     xBucket.assign(size_t(cols) + 1, 0u);
@@ -432,7 +451,13 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     for (int j = strip.y0; j < strip.y1; ++j) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
-        for (uint32_t k = b.bucketStart[r]; k < b.bucketStart[r + 1]; ++k) activate(*b.byRow[k]);
+        // A bucket's faces lie all over the pending and render-triangle arrays (face order): both are
+        // prefetched ahead, the pending record first since it holds the pointer to the other.
+        for (uint32_t k = b.bucketStart[r], end = b.bucketStart[r + 1]; k < end; ++k) {
+            if (k + 2 * kPrefetchAhead < end) __builtin_prefetch(b.byRow[k + 2 * kPrefetchAhead]);
+            if (k + kPrefetchAhead < end) prefetchLines(b.byRow[k + kPrefetchAhead]->source);
+            activate(*b.byRow[k]);
+        }
         b.progress->advance();
         if (active.empty()) continue;
 
@@ -447,7 +472,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         starts.clear();
         size_t keep = 0;
         for (size_t a = 0; a < active.size(); ++a) {
-            if (a + kPrefetchAhead < active.size()) prefetch(slots[active[a + kPrefetchAhead]]);
+            if (a + kPrefetchAhead < active.size()) prefetchLines(&slots[active[a + kPrefetchAhead]]);
             const ScreenTriangle &st = slots[active[a]];
             if (st.rowEnd <= j) {
                 freeSlots.push_back(active[a]);
@@ -516,51 +541,47 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 i = std::max(i, firsts[spanOrder[nextSpan]]);
             }
             // Intra-scanline coherence: delete the spans that ended, insert those that start here,
-            // recompute each crossing from fixed origins, then restore the order by insertion sort.
+            // recompute each crossing from fixed origins, then restore the order.
             const double u = (2.0 * i + 1.0) / width - 1.0;
             const double px = i + 0.5;
+            // Two passes: dropping the ended spans branches on each crossing; placing the rest does not, so
+            // its divisions overlap from one crossing to the next.
+            const SpanGeometry *geo = geometry.data();
+            Crossing *live = zlist.data();
             size_t n = 0;
-            for (size_t k = 0; k < zlist.size(); ++k) {
-                Crossing c = zlist[k];
-                const SpanGeometry &g = geometry[c.span];
-                if (g.last < i) { // its span ended
-                    boundaryCrossings -= topology[c.span].boundary ? 1 : 0;
-                    chainSum -= topology[c.span].chainStep;
+            for (size_t k = 0, count = zlist.size(); k < count; ++k) {
+                const uint32_t span = live[k].span;
+                if (geo[span].last < i) { // its span ended
+                    boundaryCrossings -= topology[span].boundary ? 1 : 0;
+                    chainSum -= topology[span].chainStep;
                     continue;
                 }
-                placeCrossing(c, g, px, py, u);
-                zlist[n++] = c;
+                live[n++] = live[k];
             }
             zlist.resize(n);
+            for (size_t k = 0; k < n; ++k) placeCrossing(live[k], geo[live[k].span], px, py, u);
+            added.clear();
             while (nextSpan < spanOrder.size() && firsts[spanOrder[nextSpan]] == i) {
                 const uint32_t id = spanOrder[nextSpan++];
                 Crossing c = starts[id];
                 placeCrossing(c, geometry[id], px, py, u);
-                zlist.push_back(c);
+                added.push_back(c);
                 boundaryCrossings += topology[id].boundary ? 1 : 0;
                 chainSum += topology[id].chainStep;
             }
             // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
-            // order barely changes. Those starting here are sorted apart and merged when there are many (a
-            // pixel where 100,000 spans start would be quadratic otherwise). (t, face id) is a strict total
-            // order, so the result is the same whichever way it is reached.
-            const size_t kept = n, added = zlist.size() - n;
-            const size_t insertUpTo = added > kMergeAbove ? kept : zlist.size();
-            for (size_t a = 1; a < insertUpTo; ++a) {
-                if (!crossingBefore(zlist[a], zlist[a - 1])) continue;
-                const Crossing c = zlist[a];
-                size_t k = a;
-                do {
-                    zlist[k] = zlist[k - 1];
-                    --k;
-                } while (k > 0 && crossingBefore(c, zlist[k - 1]));
-                zlist[k] = c;
-            }
-            if (added > kMergeAbove) {
-                // A lambda, not the function's address, so that the comparisons are inlined.
-                auto before = [](const Crossing &a, const Crossing &c) { return crossingBefore(a, c); };
-                std::sort(zlist.begin() + long(kept), zlist.end(), before);
-                std::inplace_merge(zlist.begin(), zlist.begin() + long(kept), zlist.end(), before);
+            // order barely changes. Those starting here (about a dozen per pixel on Blunt Fin, against some 80
+            // kept) are sorted apart and merged in, one pass, rather than each moved to its place. (t, face id)
+            // is a strict total order, so the result is the same whichever way it is reached.
+            insertionSort(zlist.data(), zlist.size());
+            if (!added.empty()) {
+                if (added.size() > kSortAbove)
+                    std::sort(added.begin(), added.end(), before);
+                else
+                    insertionSort(added.data(), added.size());
+                merged.resize(zlist.size() + added.size());
+                std::merge(zlist.begin(), zlist.end(), added.begin(), added.end(), merged.begin(), before);
+                zlist.swap(merged);
             }
             // Crossings nearer than the near plane (in front of the orthographic eye plane) are not seen: a
             // prefix of the sorted list, so the rest of the chain stays whole.
