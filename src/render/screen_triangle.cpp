@@ -28,17 +28,24 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
     // span is their intersection. The perturbed sign is monotone in px too, so an edge's boundary column is
     // found from the double crossing x_e = -row / b, checked with the (filtered) exact sign; where rounding
     // makes x_e meaningless (b near 0) a bisection on the exact sign finds it all the same.
+    // Columns and rows here are never negative (px, py >= 0.5), so the bound of insideEdge is
+    // rowBound + boundB px, its row part taken once per edge.
     for (int k = 0; k < 3 && lo <= hi; ++k) {
         const EdgeFunction &e = edge[k];
         const double row = e.a + e.c * py;
+        const double rowBound = e.boundA + e.boundC * py;
         auto inside = [&](int i) {
             const double px = i + 0.5;
-            return insideEdge(k, row + e.b * px, px, py);
+            const double value = row + e.b * px, bound = rowBound + e.boundB * px;
+            if (value > bound) return true;
+            if (value < -bound) return false;
+            return exactInsideEdge(k, px, py);
         };
         // Fast path: b's sign is certain, so the inside half-line is known (right of x_e iff b > 0), and the
         // boundary column is the one next to x_e unless the filtered exact test at it says otherwise.
         if (std::fabs(e.b) > e.boundB) {
-            const double guess = std::ceil(-row / e.b - 0.5); // first centre at or right of x_e
+            // First centre at or right of x_e, by the reciprocal (a guess: the exact tests decide).
+            const double guess = std::ceil(row * negInverseB[k] - 0.5);
             if (e.b > 0) {
                 // Inside for i >= the boundary column.
                 if (guess <= lo) {
@@ -75,7 +82,7 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
         // The first column whose side differs from lo's lies in (L, H]: inside(L) == inLo != inside(H).
         int L = lo, H = hi;
         auto probe = [&](int i) { (inside(i) == inLo ? L : H) = i; };
-        const double guess = std::ceil(-row / e.b - 0.5); // first centre at or right of x_e (NaN if b = 0)
+        const double guess = std::ceil(row * negInverseB[k] - 0.5); // as above (NaN or infinite if b = 0)
         if (guess > L && guess < H) {
             const int g = int(guess);
             probe(g);
@@ -221,6 +228,7 @@ void TriangleSetup::completeSetup(const RenderTriangle &tri, ScreenTriangle &st)
         EdgeFunction e = rays_.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
         if (st.orientation < 0) e.a = -e.a, e.b = -e.b, e.c = -e.c;
         st.edge[k] = e;
+        st.negInverseB[k] = -1.0 / e.b;
     }
     st.source = &tri;
     st.rays = &rays_;

@@ -29,6 +29,7 @@ struct ScreenTriangle {
     // Edge function k belongs to the edge opposite vertex k (from vertex k + 1 to k + 2), signed so that it
     // is positive inside: its value at a covered pixel is the (unnormalised) barycentric weight of vertex k.
     EdgeFunction edge[3];
+    double negInverseB[3]; // -1 / edge[k].b: x_e = row * negInverseB, the double guess of an edge's crossing
     double depth[3];        // depth of each vertex along the forward axis (the ray parameter of a crossing)
     int orientation = 0;    // exact orientation sign (PixelRays::orientation); 0 covers nothing
     // Candidate pixels: rows [rowBegin, rowEnd) and columns [colBegin, colEnd) whose centres lie in the
