@@ -2,9 +2,10 @@
 """Benchmark one-rank rendering on a dataset from named views, against VTK's
 vtkUnstructuredGridVolumeRayCastMapper in the same run when python3-vtk9 and xvfb-run are installed.
 
-Prints JSON (per view and thread count (--threads 1,2): median frame time of the render phase, fragments,
-fragments per second (wall) and per core (CPU time summed over threads), phases,
-VTK's median frame time and the ratio) and draws a bar chart.
+Prints JSON (per view and thread count (--threads 1,2): median frame time of the render phase and of all
+the camera-dependent phases (per_view_s: estimate, partition, exchange, render, gather), fragments,
+fragments per second (wall) and per core (CPU time summed over threads), phases, VTK's median frame time
+and both ratios) and draws a bar chart.
 
   tools/bench_render.py ../shared/data/bluntfin/bluntfin_tets.vtk --size 512x512 --frames 3 \
       --integrator accurate --json out/bench-bluntfin.json --plot out/bench-bluntfin.png
@@ -21,6 +22,16 @@ import tempfile
 from bench_output import emit_json, pyplot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The phases that depend on the camera (SPEC section 6): what a new view costs once the mesh is read and
+# prepared (face table, render triangles, culling by opacity) and before the image is written. VTK's warm
+# frames (its structures built by the first) are compared with this as well as with the render phase.
+PER_VIEW_PHASES = ("distribute", "estimate", "partition", "exchange", "render", "gather")
+
+
+def per_view_seconds(stats):
+    return sum(stats["phases_s"][p] for p in PER_VIEW_PHASES)
+
+
 # Named views around the auto-framed bounding box: (azimuth, elevation, zoom) as `tetscan render` takes them.
 VIEWS = {"front": (0, 0, 1), "oblique": (30, 20, 1.2), "side": (90, 10, 1), "close": (20, 10, 2.5)}
 
@@ -80,6 +91,7 @@ def main():
                 runs.append(run_tetscan(args.binary, args.mesh, view, args, stats_path,
                                         os.path.join(tmp, f"{view}.png"), threads))
             render_s = statistics.median(r["phases_s"]["render"] for r in runs)
+            per_view_s = statistics.median(per_view_seconds(r) for r in runs)
             cpu_s = statistics.median(r["per_rank"][0]["render_cpu_s"] for r in runs)
             fragments = runs[0]["per_rank"][0]["fragments"]
             entry["fragments"] = fragments
@@ -90,6 +102,7 @@ def main():
                 "render_s_frames": [r["phases_s"]["render"] for r in runs],
                 "render_s_min": min(r["phases_s"]["render"] for r in runs),
                 "total_s_median": statistics.median(r["phases_s"]["total"] for r in runs),
+                "per_view_s_median": per_view_s,
                 "fragments_per_second": fragments / render_s if render_s > 0 else 0,
                 # CPU time summed over the threads: the work rate of one core.
                 "fragments_per_second_per_core": fragments / cpu_s if cpu_s > 0 else 0,
@@ -102,6 +115,8 @@ def main():
             for b in entry["by_threads"]:
                 b["speedup_vs_vtk"] = v["median_s"] / b["render_s_median"] if b["render_s_median"] > 0 else None
                 b["speedup_vs_vtk_best"] = min(v["frames_s"]) / b["render_s_min"] if b["render_s_min"] > 0 else None
+                # VTK's warm frame redoes everything that depends on the camera; so do these phases.
+                b["speedup_vs_vtk_per_view"] = v["median_s"] / b["per_view_s_median"] if b["per_view_s_median"] > 0 else None
         results.append(entry)
         print(json.dumps(entry), file=sys.stderr)
     report = {"mesh": args.mesh, "size": args.size, "integrator": args.integrator, "frames": args.frames,

@@ -85,6 +85,7 @@ void keepVisible(const TriangleSetup &setup, int width, int height, std::vector<
                  std::vector<FaceBoxes> &boxes, size_t from) {
     size_t keep = from;
     boxes.resize(from);
+    boxes.reserve(tris.size()); // at most one per face: no regrowth (fresh pages cost more than the work)
     for (size_t k = from; k < tris.size(); ++k) {
         FaceBoxes b;
         if (!screenBoxes(setup, tris[k], width, height, b)) continue;
@@ -345,7 +346,6 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
     me.trianglesReceived = local.size();
     me.estimatedCounts = regionCounts(estimateBoxes(boxes), region);
     me.estimatedWork = k.a * me.estimatedCounts[0] + k.b * me.estimatedCounts[1] + k.c * me.estimatedCounts[2];
-    std::vector<FaceBoxes>().swap(boxes);
 
     // Step 4: render this rank's region, then rank 0 assembles the frame.
     Image tile;
@@ -356,9 +356,13 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
         options.terminationTransmittance = frame.terminationTransmittance;
         options.threads = frame.threads > 0 ? frame.threads : threadsPerRank(onNode);
         const ScanlineRenderer renderer(*camera, *integrator, frame.cellData, frame.sceneRadius, options);
-        me.render = renderer.renderTile(local, region, tile, showProgress && self == 0);
+        // The bounds of the work estimate, from `setup` (the same camera and scene radius): computed once.
+        TETSCAN_CHECK(boxes.size() == local.size());
+        me.render = renderer.renderTile(local, region, tile, showProgress && self == 0,
+                                        [&](size_t i) { return boundsOf(boxes[i]); });
     });
     std::vector<RenderTriangle>().swap(local);
+    std::vector<FaceBoxes>().swap(boxes);
     lap(&PhaseSeconds::render);
 
     ParallelResult result;

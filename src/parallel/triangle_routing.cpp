@@ -43,6 +43,7 @@ bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int widt
     // No centre inside: the nearest pixel of the routing box (its middle).
     if (b.estimate.x0 > b.estimate.x1) b.estimate.x0 = b.estimate.x1 = (b.route.x0 + b.route.x1) / 2;
     if (b.estimate.y0 > b.estimate.y1) b.estimate.y0 = b.estimate.y1 = (b.route.y0 + b.route.y1) / 2;
+    b.orientation = st.orientation;
     boxes = b;
     return true;
 }

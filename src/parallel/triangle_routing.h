@@ -30,7 +30,12 @@ bool screenBox(const TriangleSetup &setup, const RenderTriangle &tri, int width,
 // nearest to it (it still costs a triangle and a span test).
 struct FaceBoxes {
     PixelBox route, estimate;
+    int orientation; // of TriangleSetup::bounds: with `route`, the face's ScreenBounds for the renderer
 };
+// The renderer's ScreenBounds of a face from its boxes (computed once per frame, by screenBoxes).
+inline ScreenBounds boundsOf(const FaceBoxes &b) {
+    return {b.orientation, b.route.y0, b.route.y1 + 1, b.route.x0, b.route.x1 + 1};
+}
 bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes);
 
 inline bool boxMeets(const PixelBox &b, const Region &r) {

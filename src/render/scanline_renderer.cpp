@@ -204,24 +204,22 @@ ScanlineRenderer::ScanlineRenderer(const Camera &camera, const SegmentIntegrator
 }
 
 RenderStats ScanlineRenderer::render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
-                                     bool showProgress) const {
-    return renderInto(triangles, region, image, 0, 0, showProgress);
+                                     bool showProgress, const KnownBounds &known) const {
+    return renderInto(triangles, region, image, 0, 0, showProgress, known);
 }
 
 RenderStats ScanlineRenderer::renderTile(const std::vector<RenderTriangle> &triangles, Region region, Image &tile,
-                                         bool showProgress) const {
+                                         bool showProgress, const KnownBounds &known) const {
     TETSCAN_CHECK(region.x0 >= 0 && region.y0 >= 0 && region.x1 <= camera_.width() && region.y1 <= camera_.height());
     TETSCAN_CHECK(region.empty() || (tile.width == region.x1 - region.x0 && tile.height == region.y1 - region.y0));
-    return renderInto(triangles, region, tile, region.x0, region.y0, showProgress);
+    return renderInto(triangles, region, tile, region.x0, region.y0, showProgress, known);
 }
 
 // A face that TriangleSetup::bounds accepted for the region, waiting in the y-bucket of its first row with
 // what bounds() found, so that completing its set-up when it becomes active need not repeat it.
 struct ScanlineRenderer::PendingTriangle {
     const RenderTriangle *source;
-    double depth[3];
-    int orientation;
-    int rowBegin, rowEnd, colBegin, colEnd;
+    ScreenBounds bounds;
 };
 
 // The faces of a region, each in the y-bucket of its first row (counting sort, stable). They are stored in
@@ -275,7 +273,7 @@ constexpr double kSpanCostInPixels = 8;
 } // namespace
 
 RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
-                                         int originX, int originY, bool showProgress) const {
+                                         int originX, int originY, bool showProgress, const KnownBounds &known) const {
     RenderStats stats;
     stats.threads = options_.threads;
     const double wall0 = wallSeconds(), cpu0 = threadCpuSeconds();
@@ -286,8 +284,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     if (region.empty()) return stats;
     const int rows = region.y1 - region.y0;
 
-    // Bounds, view culling and y-buckets: a face enters the bucket of its first row in the region if its
-    // candidate rows and columns meet the region.
+    // Bounds (the caller's, or computed here), view culling and y-buckets: a face enters the bucket of its
+    // first row in the region if its candidate rows and columns meet the region.
     Buckets b;
     b.region = region;
     b.bucketStart.assign(size_t(rows) + 1, 0);
@@ -300,15 +298,19 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         auto &part = b.parts[size_t(w)];
         part.reserve(end - begin);
         ScreenTriangle st;
+        ScreenBounds computed;
         for (size_t i = begin; i < end; ++i) {
-            if (!setup_.bounds(triangles[i], st)) continue;
-            if (st.rowEnd <= region.y0 || st.rowBegin >= region.y1) continue;
-            if (st.colEnd <= region.x0 || st.colBegin >= region.x1) continue;
-            part.push_back({&triangles[i], {st.depth[0], st.depth[1], st.depth[2]}, st.orientation, st.rowBegin,
-                            st.rowEnd, st.colBegin, st.colEnd});
+            if (!known) {
+                if (!setup_.bounds(triangles[i], st)) continue;
+                computed = boundsOf(st);
+            }
+            const ScreenBounds sb = known ? known(i) : computed;
+            if (sb.rowEnd <= region.y0 || sb.rowBegin >= region.y1) continue;
+            if (sb.colEnd <= region.x0 || sb.colBegin >= region.x1) continue;
+            part.push_back({&triangles[i], sb});
         }
     });
-    auto bucketOf = [&](const PendingTriangle &p) { return size_t(std::max(p.rowBegin, region.y0) - region.y0); };
+    auto bucketOf = [&](const PendingTriangle &p) { return size_t(std::max(p.bounds.rowBegin, region.y0) - region.y0); };
     for (const auto &part : b.parts) {
         for (const PendingTriangle &p : part) ++b.bucketStart[bucketOf(p)];
         stats.triangles += part.size();
@@ -340,8 +342,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         std::vector<int64_t> activeCount(size_t(rows) + 1, 0);
         for (const auto &part : b.parts)
             for (const PendingTriangle &p : part) {
-                const int r0 = std::max(p.rowBegin, region.y0) - region.y0, r1 = std::min(p.rowEnd, region.y1) - region.y0;
-                const double w = std::min(p.colEnd, region.x1) - std::max(p.colBegin, region.x0) + kSpanCostInPixels;
+                const int r0 = std::max(p.bounds.rowBegin, region.y0) - region.y0, r1 = std::min(p.bounds.rowEnd, region.y1) - region.y0;
+                const double w = std::min(p.bounds.colEnd, region.x1) - std::max(p.bounds.colBegin, region.x0) + kSpanCostInPixels;
                 rowWork[size_t(r0)] += w;
                 rowWork[size_t(r1)] -= w;
                 ++activeCount[size_t(r0)];
@@ -376,7 +378,7 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
                 for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);
                 size_t keep = 0;
                 for (const PendingTriangle *p : active)
-                    if (p->rowEnd > row + 1) active[keep++] = p;
+                    if (p->bounds.rowEnd > row + 1) active[keep++] = p;
                 active.resize(keep);
             }
             s.active = active;
@@ -432,9 +434,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             freeSlots.pop_back();
         }
         ScreenTriangle &st = slots[slot];
-        for (int k = 0; k < 3; ++k) st.depth[k] = p.depth[k];
-        st.orientation = p.orientation;
-        st.rowBegin = p.rowBegin, st.rowEnd = p.rowEnd, st.colBegin = p.colBegin, st.colEnd = p.colEnd;
+        applyBounds(p.bounds, st);
         setup_.completeSetup(*p.source, st);
         active.push_back(slot);
     };

@@ -19,6 +19,7 @@
 #include "scene/integrator.h"
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace tetscan {
@@ -59,6 +60,11 @@ struct RenderStats {
     double setupCpuSeconds = 0;
 };
 
+// The ScreenBounds of triangles[i] of a render call, computed by the caller with a TriangleSetup of the same
+// camera and scene radius (a work estimate needs them before rendering); every triangle passed must be one
+// that TriangleSetup::bounds accepted. Empty: the renderer computes them.
+using KnownBounds = std::function<ScreenBounds(size_t)>;
+
 class ScanlineRenderer {
   public:
     // `cellData`: the scalar is per tetrahedron (constant inside), else per vertex (linear inside).
@@ -71,17 +77,17 @@ class ScanlineRenderer {
     // region are untouched. `triangles` may hold any subset of the faces that includes every face covering
     // a pixel centre of the region. `showProgress` draws a progress bar on a terminal.
     RenderStats render(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
-                       bool showProgress = false) const;
+                       bool showProgress = false, const KnownBounds &known = {}) const;
     // The same into a tile holding only the region's pixels (the MPI renderer's ranks need no full-size
     // image): `tile` is (x1 - x0) x (y1 - y0) and frame pixel (i, j) is tile pixel (i - x0, j - y0).
     // `region` must lie inside the image.
     RenderStats renderTile(const std::vector<RenderTriangle> &triangles, Region region, Image &tile,
-                           bool showProgress = false) const;
+                           bool showProgress = false, const KnownBounds &known = {}) const;
 
   private:
     // Renders `region`; frame pixel (i, j) goes to image pixel (i - originX, j - originY).
     RenderStats renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image, int originX,
-                           int originY, bool showProgress) const;
+                           int originY, bool showProgress, const KnownBounds &known) const;
     struct PendingTriangle;
     struct Buckets;
     struct Strip;

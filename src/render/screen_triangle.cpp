@@ -224,6 +224,7 @@ bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
 
 void TriangleSetup::completeSetup(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Camera &cam = camera_;
+    for (int k = 0; k < 3; ++k) st.depth[k] = rays_.depth(tri.p[k]); // as bounds() computes them
     for (int k = 0; k < 3; ++k) {
         EdgeFunction e = rays_.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
         if (st.orientation < 0) e.a = -e.a, e.b = -e.b, e.c = -e.c;

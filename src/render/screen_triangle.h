@@ -66,6 +66,21 @@ struct ScreenTriangle {
     bool exactInsideEdge(int k, double px, double py) const;
 };
 
+// What TriangleSetup::bounds decides about a face that completeSetup needs (fields of ScreenTriangle): its
+// orientation and candidate pixels. Kept by callers that need them before rendering (the work estimate),
+// so that the renderer need not compute them again.
+struct ScreenBounds {
+    int orientation;
+    int rowBegin, rowEnd, colBegin, colEnd;
+};
+inline ScreenBounds boundsOf(const ScreenTriangle &st) {
+    return {st.orientation, st.rowBegin, st.rowEnd, st.colBegin, st.colEnd};
+}
+inline void applyBounds(const ScreenBounds &b, ScreenTriangle &st) {
+    st.orientation = b.orientation;
+    st.rowBegin = b.rowBegin, st.rowEnd = b.rowEnd, st.colBegin = b.colBegin, st.colEnd = b.colEnd;
+}
+
 // Sets faces up for one camera. The ScreenTriangle refers to the RenderTriangle and to this object, which
 // must outlive it.
 class TriangleSetup {
@@ -78,8 +93,8 @@ class TriangleSetup {
     // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
     // and routing, which need no edge functions.
     bool bounds(const RenderTriangle &tri, ScreenTriangle &out) const;
-    // The rest of setup() on a triangle that bounds() accepted: `out` must hold what bounds() wrote (its
-    // depths, orientation and candidate pixels); fills the edge functions, the linear forms and the tets.
+    // The rest of setup() on a triangle that bounds() accepted: `out` must hold its ScreenBounds (orientation
+    // and candidate pixels); fills the vertex depths, edge functions, linear forms and tets.
     // setup() is bounds() then this, so a renderer may bucket faces by bounds() alone and complete them
     // when they become active.
     void completeSetup(const RenderTriangle &tri, ScreenTriangle &out) const;
