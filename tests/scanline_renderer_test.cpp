@@ -5,6 +5,7 @@
 #include "mesh/mesh_generators.h"
 #include "render/render_triangle.h"
 #include "render/scanline_renderer.h"
+#include "render/screen_triangle.h"
 #include "scene/scene.h"
 
 #include <gtest/gtest.h>
@@ -209,6 +210,65 @@ TEST(ScanlineRenderer, RegionsRenderTheSameBitsAsTheWholeImage) {
         }
     EXPECT_EQ(fragments, whole.stats.fragments);
     EXPECT_EQ(pieces.rgba, whole.image.rgba);
+}
+
+// A caller's bounds (the MPI driver hands the work estimate's over) give the same image and counts as the
+// renderer's own, in a region and with several threads, whatever the slot reuse and strip cuts.
+TEST(ScanlineRenderer, KnownBoundsRenderTheSameBitsAsComputedOnes) {
+    const TetMesh mesh = jitteredGrid(5, 4, 6, 0.02, 11, {0, 0, 0}, {1, 1.3, 0.7}, CubeSplit::Six);
+    const Camera camera(perspectiveView({-3, 5, 8}, {0.5, 0.6, 0.3}, {0, 1, 0}, 30), 41, 33);
+    const FaceTable faces = buildFaceTable(mesh);
+    const ScalarBinding scalar = bindScalar(mesh, "");
+    const std::vector<RenderTriangle> all = buildRenderTriangles(mesh, faces, scalar);
+    const double radius = 0.5 * mesh.bounds().diagonal();
+    // Only the faces bounds() accepts may come with known bounds.
+    const TriangleSetup setup(camera, radius);
+    std::vector<RenderTriangle> visible;
+    std::vector<ScreenBounds> bounds;
+    for (const RenderTriangle &t : all) {
+        ScreenTriangle st;
+        if (!setup.bounds(t, st)) continue;
+        visible.push_back(t);
+        bounds.push_back(boundsOf(st));
+    }
+    ASSERT_GT(visible.size(), 100u);
+    ASSERT_LT(visible.size(), all.size()); // some faces are culled (seen edge-on or off the image)
+    MeasuringIntegrator integrator;
+    for (int threads : {1, 3}) {
+        ScanlineOptions options;
+        options.terminationTransmittance = 0;
+        options.threads = threads;
+        const ScanlineRenderer renderer(camera, integrator, false, radius, options);
+        for (const Region region : {Region{0, 0, 41, 33}, Region{7, 5, 30, 26}}) {
+            Image computed(camera.width(), camera.height()), known(camera.width(), camera.height());
+            const RenderStats a = renderer.render(all, region, computed);
+            const RenderStats b = renderer.render(visible, region, known, false, [&](size_t i) { return bounds[i]; });
+            EXPECT_EQ(computed.rgba, known.rgba) << threads << " threads";
+            EXPECT_EQ(a.triangles, b.triangles);
+            EXPECT_EQ(a.fragments, b.fragments);
+            EXPECT_GT(b.fragments, 0u);
+            EXPECT_EQ(b.brokenChains, 0u);
+        }
+        // And they are what the renderer uses: faces whose known candidate rows stop at row 12 cover nothing below.
+        Image cut(camera.width(), camera.height());
+        renderer.render(visible, Region{0, 0, 41, 33}, cut, false, [&](size_t i) {
+            ScreenBounds b = bounds[i];
+            b.rowEnd = std::min(b.rowEnd, 12);
+            b.rowBegin = std::min(b.rowBegin, b.rowEnd - 1);
+            return b;
+        });
+        Image computed(camera.width(), camera.height());
+        renderer.render(all, Region{0, 0, 41, 33}, computed);
+        size_t below = 0;
+        for (int j = 0; j < camera.height(); ++j)
+            for (int i = 0; i < camera.width(); ++i)
+                for (int c = 0; c < 4; ++c) {
+                    if (j < 12) EXPECT_EQ(cut.pixel(i, j)[c], computed.pixel(i, j)[c]);
+                    else EXPECT_EQ(cut.pixel(i, j)[c], 0.0f);
+                    below += j >= 12 && computed.pixel(i, j)[c] != 0 ? 1 : 0;
+                }
+        EXPECT_GT(below, 0u); // the cut removed something
+    }
 }
 
 } // namespace
