@@ -85,7 +85,6 @@ void keepVisible(const TriangleSetup &setup, int width, int height, std::vector<
                  std::vector<FaceBoxes> &boxes, size_t from) {
     size_t keep = from;
     boxes.resize(from);
-    boxes.reserve(tris.size()); // at most one per face: no regrowth (fresh pages cost more than the work)
     for (size_t k = from; k < tris.size(); ++k) {
         FaceBoxes b;
         if (!screenBoxes(setup, tris[k], width, height, b)) continue;

@@ -4,6 +4,7 @@
 #include "core/cpu_timer.h"
 #include "core/huge_page_allocator.h"
 #include "core/progress.h"
+#include "core/run_on_threads.h"
 
 #include <algorithm>
 #include <cmath>
@@ -90,24 +91,6 @@ constexpr size_t kPrefetchAhead = 6;
 template <class T> inline void prefetchLines(const T *object) {
     const char *p = reinterpret_cast<const char *>(object);
     for (size_t offset = 0; offset < sizeof(T); offset += 64) __builtin_prefetch(p + offset);
-}
-
-// Runs fn(w) for w = 0 .. threads - 1, w = 0 on the calling thread, and returns the CPU time of the others.
-template <class F>
-double runOnThreads(int threads, F &&fn) {
-    std::vector<double> cpu(size_t(threads), 0.0);
-    auto worker = [&](int w) {
-        const double c0 = threadCpuSeconds();
-        fn(w);
-        cpu[size_t(w)] = threadCpuSeconds() - c0;
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
-    worker(0);
-    for (std::thread &t : pool) t.join();
-    double others = 0;
-    for (int w = 1; w < threads; ++w) others += cpu[size_t(w)];
-    return others;
 }
 
 // Below this many faces per thread the set-up runs on one thread (starting threads costs more).
