@@ -1,0 +1,65 @@
+// The tetscan executable's replacement of the global operator new (a replaceable allocation function, C++17
+// [new.delete]): allocations of 2 MiB and more are 2 MiB-aligned and advised for transparent huge pages.
+//
+// Why: on the virtual machines this renderer is developed and measured on, the first touch of a fresh 4 KiB
+// page costs about 8 ms per MB (0.12 GB/s, zeroing and a fault per page), of a transparent huge page 0.15 to
+// 0.2 ms per MB (5 to 7 GB/s): tools/bench_render.py's frame spends as long in page faults of the mesh, the
+// face table and the render triangles as in rendering them (docs/performance.md, "Fresh pages"). The kernel
+// only gives huge pages to memory advised for them (the usual `madvise` mode of
+// /sys/kernel/mm/transparent_hugepage/enabled), and malloc's large chunks are not. The advice is only a
+// hint: where huge pages are unavailable or disabled the memory is ordinary, and nothing else changes.
+//
+// Only the executable links this file (the libraries and tests keep the default allocator). Every form of
+// delete frees with free(), which accepts aligned_alloc's memory; the aligned (align_val_t) forms are left
+// to the standard library, which pairs them the same way.
+#include <cstdlib>
+#include <new>
+#include <sys/mman.h>
+
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+
+void *allocate(std::size_t bytes) noexcept {
+    if (bytes >= kHugePage) {
+        const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+        if (rounded >= bytes) { // no overflow
+            if (void *p = std::aligned_alloc(kHugePage, rounded)) {
+                madvise(p, rounded, MADV_HUGEPAGE);
+                return p;
+            }
+        }
+    }
+    return std::malloc(bytes == 0 ? 1 : bytes);
+}
+
+// The standard's loop: call the new-handler until the allocation succeeds or there is none.
+void *allocateOrThrow(std::size_t bytes) {
+    for (;;) {
+        if (void *p = allocate(bytes)) return p;
+        std::new_handler handler = std::get_new_handler();
+        if (!handler) throw std::bad_alloc();
+        handler();
+    }
+}
+
+void *allocateOrNull(std::size_t bytes) noexcept {
+    try {
+        return allocateOrThrow(bytes);
+    } catch (...) {
+        return nullptr;
+    }
+}
+
+} // namespace
+
+void *operator new(std::size_t bytes) { return allocateOrThrow(bytes); }
+void *operator new[](std::size_t bytes) { return allocateOrThrow(bytes); }
+void *operator new(std::size_t bytes, const std::nothrow_t &) noexcept { return allocateOrNull(bytes); }
+void *operator new[](std::size_t bytes, const std::nothrow_t &) noexcept { return allocateOrNull(bytes); }
+void operator delete(void *p) noexcept { std::free(p); }
+void operator delete[](void *p) noexcept { std::free(p); }
+void operator delete(void *p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void *p, std::size_t) noexcept { std::free(p); }
+void operator delete(void *p, const std::nothrow_t &) noexcept { std::free(p); }
+void operator delete[](void *p, const std::nothrow_t &) noexcept { std::free(p); }
