@@ -23,3 +23,6 @@ foreach(src ${TETSCAN_TEST_SOURCES})
   add_dependencies(${name} tetscan)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The executable's replacement of operator new (src/cli/large_allocations.cpp), tested in a process of its own.
+target_sources(large_allocations_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cli/large_allocations.cpp)

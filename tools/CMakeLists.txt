@@ -21,3 +21,6 @@ add_dependencies(tetscan make_golden_mesh)
 # bench_frame: the render phase of one frame repeated in one process (docs/performance.md).
 add_executable(bench_frame bench_frame.cpp)
 target_link_libraries(bench_frame PRIVATE tetscan_render tetscan_scene tetscan_validation tetscan_mesh tetscan_core)
+
+# bench_first_touch: the cost of fresh pages, 4 KiB against transparent huge pages (docs/performance.md).
+add_executable(bench_first_touch bench_first_touch.cpp)
