@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <new>
 #include <sstream>
@@ -36,14 +37,21 @@ std::string vmFlagsOf(const void *p) {
 bool advisedHuge(const void *p) { return (vmFlagsOf(p) + " ").find(" hg ") != std::string::npos; }
 
 TEST(LargeAllocations, LargeArraysAreAlignedAndAdvisedForHugePages) {
+    // A kernel without transparent huge pages refuses the advice (the allocation is still aligned and usable).
+    const bool kernelHasThp = std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled").good();
+    if (!kernelHasThp) std::printf("[ note ] this kernel has no transparent huge pages: only alignment is checked\n");
     for (size_t mb : {2, 3, 64}) {
         std::vector<char> v(mb << 20);
         EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % kHugePage, 0u) << mb << " MB";
-        EXPECT_TRUE(advisedHuge(v.data())) << mb << " MB: " << vmFlagsOf(v.data());
+        if (kernelHasThp) {
+            EXPECT_TRUE(advisedHuge(v.data())) << mb << " MB: " << vmFlagsOf(v.data());
+        }
         v.back() = 1; // usable to its end
     }
     char *array = new char[5u << 20];
-    EXPECT_TRUE(advisedHuge(array)) << vmFlagsOf(array);
+    if (kernelHasThp) {
+        EXPECT_TRUE(advisedHuge(array)) << vmFlagsOf(array);
+    }
     delete[] array;
 }
 
