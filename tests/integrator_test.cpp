@@ -1115,6 +1115,136 @@ TEST(BlockPath, TerminationStopsAtTheSameSegmentAsTheLoop) {
     EXPECT_EQ(positions.size(), 4u); // every position inside a block
 }
 
+// A ray of thin segments only (randomRay's first kind): blocks whose four lanes are all in the fast path's
+// boxes, the case addSegments composites straight from the block's vectors.
+std::vector<RaySegment> thinRay(std::mt19937_64 &rng, double unit, size_t count) {
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<RaySegment> segs;
+    double s = 0.05 + 0.9 * u(rng);
+    for (size_t i = 0; i < count; ++i) {
+        const double next = std::clamp(
+            s + std::exp(std::uniform_real_distribution<double>(-12, -4)(rng)) * (u(rng) < 0.5 ? -1 : 1), 0.0, 1.0);
+        segs.push_back({s, next, unit * std::exp(std::uniform_real_distribution<double>(-9, -2)(rng))});
+        s = next;
+    }
+    return segs;
+}
+
+// addSegments (either instruction set) is the composition, in order and with the loop's termination test, of
+// the segments' own (C, A) that blockSegmentColors reports: the same returned count and the same pixel bits,
+// whether a block's four lanes were composited from its vectors at once or lane by lane among fallbacks.
+TEST(BlockPath, AddSegmentsIsTheCompositionOfTheBlockColours) {
+    using Isa = AccurateIntegrator::BlockIsa;
+    std::vector<Isa> isas = {Isa::kBaseline};
+    if (AccurateIntegrator::avx2Available()) isas.push_back(Isa::kAvx2);
+    std::mt19937_64 rng(20261224);
+    size_t allLaneBlocks = 0, otherBlocks = 0, stops = 0;
+    for (int t = 0; t < 24; ++t) {
+        const TransferFunction tf = randomTf(rng);
+        const AccurateIntegrator accurate(tf);
+        for (int ray = 0; ray < 12; ++ray) {
+            const size_t count = size_t(1 + ray * 9);
+            const std::vector<RaySegment> segs =
+                ray % 2 == 0 ? thinRay(rng, tf.unitDistance(), count) : randomRay(rng, tf.unitDistance(), count);
+            for (Isa isa : isas) {
+                std::vector<Rgba> own(count);
+                std::unique_ptr<bool[]> contributes(new bool[count]);
+                accurate.blockSegmentColors(isa, segs.data(), count, own.data(), contributes.get());
+                if (isa == Isa::kBaseline) {
+                    for (size_t base = 0; base + 4 <= count; base += 4) {
+                        bool all = true;
+                        for (size_t i = base; i < base + 4; ++i) {
+                            AccurateIntegrator::Work work;
+                            Rgba scalar;
+                            accurate.segmentColor(segs[i].sFront, segs[i].sBack, segs[i].length, scalar, &work);
+                            all = all && work.fastPath;
+                        }
+                        (all ? allLaneBlocks : otherBlocks) += 1;
+                    }
+                }
+                // Thresholds: none, two fixed ones, and one between the transmittances before and after each
+                // of the first segments (a stop at every position of the first blocks).
+                std::vector<double> thresholds = {0.0, 1e-3, 0.3};
+                Rgba probe;
+                for (size_t i = 0; i < std::min<size_t>(count, 9); ++i) {
+                    const double before = 1 - probe.a;
+                    if (contributes[i])
+                        probe = {probe.r + before * own[i].r, probe.g + before * own[i].g, probe.b + before * own[i].b,
+                                 probe.a + before * own[i].a};
+                    if (1 - probe.a < before) thresholds.push_back(0.5 * (before + (1 - probe.a)));
+                }
+                for (double terminateBelow : thresholds) {
+                    Rgba want{0.0, -0.0, 0.0, 0.0}, got = want;
+                    size_t wantDone = count;
+                    for (size_t i = 0; i < count; ++i) {
+                        if (1.0 - want.a < terminateBelow) {
+                            wantDone = i;
+                            break;
+                        }
+                        if (!contributes[i]) continue;
+                        const double tr = 1 - want.a;
+                        want.r += tr * own[i].r;
+                        want.g += tr * own[i].g;
+                        want.b += tr * own[i].b;
+                        want.a += tr * own[i].a;
+                    }
+                    const size_t gotDone = accurate.addSegmentsWith(isa, segs.data(), count, got, terminateBelow);
+                    ASSERT_EQ(gotDone, wantDone) << "map " << t << " ray " << ray;
+                    EXPECT_TRUE(sameBits(got, want))
+                        << "map " << t << " ray " << ray << " threshold " << terminateBelow;
+                    stops += gotDone < count ? 1 : 0;
+                }
+            }
+        }
+    }
+    std::printf("[ measured ] composition of the block colours: %zu blocks of four fast-path lanes, %zu other "
+                "blocks, %zu walks stopped early\n",
+                allLaneBlocks, otherBlocks, stops);
+    EXPECT_GT(allLaneBlocks, 200u); // both ways of compositing a block are exercised
+    EXPECT_GT(otherBlocks, 50u);
+    EXPECT_GT(stops, 100u);
+}
+
+// The block path keeps the coefficients of the last piece that a whole block shared and reloads them when the
+// piece changes: blocks in pieces 1, 1, 2, 1, 3, 3, 2, 4, then a block across two pieces (a gather), a block
+// with a fallback lane and one in piece 1 again, on a map of five boundaries (two groups of the lane-wise
+// count) whose neighbouring pieces have opposite colours. Every lane against the scalar path: the same opacity
+// bits, the colour within the two paths' bounds (a stale piece would be off by the colour change, about 0.1 A).
+TEST(BlockPath, BlocksInChangingPiecesTakeTheirOwnPiecesCoefficients) {
+    const TransferFunction tf({{0, 0, 0, 0}, {0.25, 1, 0, 1}, {0.5, 0, 1, 0}, {0.75, 1, 1, 0}, {1, 0, 0, 1}},
+                              {{0, 0.2}, {1, 0.6}}, 1.0);
+    const AccurateIntegrator accurate(tf);
+    ASSERT_EQ(TransferFunctionTable(tf).boundaries().size(), 5u);
+    std::vector<RaySegment> segs;
+    auto block = [&](double centre) {
+        for (int i = 0; i < 4; ++i) segs.push_back({centre + 0.002 * i, centre + 0.002 * i + 0.001, 0.05});
+    };
+    for (int piece : {1, 1, 2, 1, 3, 3, 2, 4}) block(0.25 * piece - 0.125);
+    for (double s : {0.24, 0.245, 0.26, 0.265}) segs.push_back({s, s + 0.001, 0.05}); // pieces 1 and 2
+    block(0.125);
+    segs[segs.size() - 2] = {0.1, 0.6, 0.05}; // across pieces: segmentColor
+    block(0.125);
+    using Isa = AccurateIntegrator::BlockIsa;
+    std::vector<Isa> isas = {Isa::kBaseline};
+    if (AccurateIntegrator::avx2Available()) isas.push_back(Isa::kAvx2);
+    for (Isa isa : isas) {
+        std::vector<Rgba> out(segs.size());
+        std::unique_ptr<bool[]> contributes(new bool[segs.size()]);
+        const size_t inLanes =
+            accurate.blockSegmentColors(isa, segs.data(), segs.size(), out.data(), contributes.get());
+        EXPECT_EQ(inLanes, segs.size() - 1);
+        for (size_t i = 0; i < segs.size(); ++i) {
+            Rgba scalar;
+            ASSERT_TRUE(accurate.segmentColor(segs[i].sFront, segs[i].sBack, segs[i].length, scalar));
+            ASSERT_TRUE(contributes[i]);
+            EXPECT_EQ(std::memcmp(&out[i].a, &scalar.a, sizeof scalar.a), 0) << "segment " << i;
+            const double err = std::max({std::fabs(out[i].r - scalar.r), std::fabs(out[i].g - scalar.g),
+                                         std::fabs(out[i].b - scalar.b)});
+            EXPECT_LE(err, 2 * kAccurateRelativeError * scalar.a) << "segment " << i;
+        }
+    }
+}
+
 TEST(FastExtinction, LaneVersionsHaveTheScalarBits) {
     // The lane versions of g(a), e^-y - 1 (7 and 12 terms, and the halved one) against the scalar ones, bit
     // for bit, on both sides of the direct limit 1/256, every slice end, the clamp and random values.

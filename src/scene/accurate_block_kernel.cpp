@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <emmintrin.h> // _mm_movemask_pd (SSE2, part of x86-64)
+#include <limits>
 
 // The block path's helpers that take or return 4-double vectors (Lanes, below; also the lane templates of
 // accurate_integrator_detail.h and fast_extinction.h) are all inlined into the run and colorList functions
@@ -21,7 +23,7 @@ namespace tetscan {
 
 // ---- The block path (docs/integrators.md, "Block path") --------------------------------------------
 // Four segments at a time. Per lane (scalar) only the gathers: the piece's coefficients (one broadcast
-// when the four share a piece) and g(a_k) of the extinction knot; lane-wise, in one GCC vector of four
+// when the four share a piece, kept for the next blocks in that piece) and g(a_k) of the extinction knot; lane-wise, in one GCC vector of four
 // doubles, the piece count and same-piece test, and exactly the fast path's arithmetic, with one
 // configuration (Gauss rule, node series, node exponential) for the whole block. Lanes outside every box of
 // the fast path (several pieces, a constant scalar, r or D too large, too steep, a zero length) go through
@@ -60,6 +62,7 @@ using namespace accurate_detail;
 using Lanes = DoubleLanes;
 using LaneBits = Int64Lanes;
 constexpr int kLanes = 4;
+constexpr unsigned kAllLanes = (1u << kLanes) - 1;
 // TransferFunctionTable::pieceIndex counts up to this many boundaries; the block path counts lane-wise up to
 // the same number, and calls pieceIndex per lane beyond.
 constexpr size_t kCountedBoundaries = size_t(TransferFunctionTable::kCountedBoundaries);
@@ -74,71 +77,63 @@ constexpr size_t kCountedBoundaries = size_t(TransferFunctionTable::kCountedBoun
     return a < zero ? zero : (a > top ? top : a);
 }
 
+// The lanes of a comparison (all bits set or clear) as bits 0-3 of an integer, lane j in bit j: the tests of a
+// block (is any lane deep? are all four computed in lanes?) in one instruction instead of a lane-by-lane
+// extraction. AVX2: vmovmskpd on the 256-bit register. It is written as inline asm because the intrinsic
+// carries target("avx"), and an always-inline function of that target cannot be inlined through the kernel's
+// templates, which are compiled for both targets (GCC: "target specific option mismatch"); this branch is only
+// instantiated for runAvx2 and colorListAvx2. Baseline: movmskpd (SSE2) on each 128-bit half.
+// Clang (the fuzzers' compiler) checks an asm operand against the enclosing function's own target, so it takes
+// the SSE2 form in both: the same bits.
+template <bool kAvx2> [[gnu::always_inline]] inline unsigned laneMask(LaneBits m) {
+#if !defined(__clang__)
+    if constexpr (kAvx2) {
+        int bits;
+        asm("vmovmskpd %1, %0" : "=r"(bits) : "x"(m));
+        return unsigned(bits);
+    }
+#endif
+    __m128d low, high;
+    std::memcpy(&low, &m, sizeof low);
+    std::memcpy(&high, reinterpret_cast<const char *>(&m) + sizeof low, sizeof high);
+    return unsigned(_mm_movemask_pd(low)) | (unsigned(_mm_movemask_pd(high)) << 2);
+}
+
+// The transfer function's boundaries for the lane-wise piece count, taken once per addSegments call: each
+// broadcast to four lanes, padded with -inf to whole groups of four (x < -inf is false for every x, NaN and
+// -inf included, so the padding counts nothing and the count is that of the boundaries alone).
+struct CountedEdges {
+    Lanes edge[kCountedBoundaries];
+    size_t groups = 0; // groups of four edges (1 or 2); 0: more than kCountedBoundaries, pieceIndex per lane
+};
+static_assert(kCountedBoundaries == 2 * kLanes, "the count takes one or two groups of four edges");
+
 enum class LaneKind : unsigned char { kNothing, kLanes, kScalar };
 } // namespace
 
 struct AccurateIntegrator::BlockKernel {
-    // The own (C, A) of up to kLanes segments, and for each how composition takes it.
+    // The own (C, A) of up to kLanes segments, and how composition takes each lane: bit j of `inLanes` set,
+    // computed here; else bit j of `nothing` set, it adds nothing (a zero opacity, an underflowing depth or a
+    // padding lane of a short block); else it goes through segmentColor.
     struct Block {
-        alignas(32) double r[kLanes], g[kLanes], b[kLanes], a[kLanes];
-        LaneKind kind[kLanes];
+        Lanes r, g, b, a; // lane j: segment j's own premultiplied colour and opacity
+        unsigned inLanes = 0, nothing = 0;
+        LaneKind kind(size_t j) const {
+            return (inLanes >> j) & 1 ? LaneKind::kLanes : (nothing >> j) & 1 ? LaneKind::kNothing : LaneKind::kScalar;
+        }
     };
 
-    template <int kPairs, bool kCenter, int kTerms, int kExpTerms>
-    [[gnu::always_inline]] static inline Lanes deficit(const GaussRule &rule, Lanes beta, Lanes g0, Lanes rho) {
-        return fastTransmittanceDeficit<kPairs, kCenter, kTerms, kExpTerms, Lanes>(rule, beta, g0, rho);
-    }
-
-    [[gnu::always_inline]] static inline void colors(const AccurateIntegrator &self, const RaySegment *seg, size_t n,
-                                                     Block &out) {
-        RaySegment padded[kLanes];
-        if (n < kLanes) { // a short block: the missing lanes repeat the last segment with length 0 (no lane)
-            for (size_t j = 0; j < kLanes; ++j)
-                padded[j] = j < n ? seg[j] : RaySegment{seg[n - 1].sFront, seg[n - 1].sBack, 0.0};
-            seg = padded;
-        }
-        const Lanes sF = {seg[0].sFront, seg[1].sFront, seg[2].sFront, seg[3].sFront};
-        const Lanes sB = {seg[0].sBack, seg[1].sBack, seg[2].sBack, seg[3].sBack};
-        const Lanes len = {seg[0].length, seg[1].length, seg[2].length, seg[3].length};
-        // colorOf's own tests: a positive length, a varying scalar, the back in the front's piece.
-        const LaneBits candidate = (len > 0) & (sF != sB);
-        const TransferFunctionTable &table = self.table_;
-        const std::vector<double> &ends = table.boundaries();
-        std::int64_t k[kLanes];
-        LaneBits inPiece;
-        if (ends.size() <= kCountedBoundaries) {
-            // pieceIndex's count, lane-wise: k = #{i : !(s < b_i)} = size + sum of the masks (s < b_i) (-1 or 0).
-            // For sorted boundaries the back lies in the front's piece exactly when its count is the same
-            // (colorOf's two tests; a NaN back counts differently or fails the boxes below).
-            LaneBits below = {0, 0, 0, 0}, belowBack = {0, 0, 0, 0};
-            for (double b : ends) {
-                const Lanes edge = broadcast(b);
-                below += sF < edge;
-                belowBack += sB < edge;
-            }
-            inPiece = candidate & (below == belowBack);
-            const LaneBits kF = std::int64_t(ends.size()) + below;
-            for (int j = 0; j < kLanes; ++j) k[j] = kF[j];
-        } else {
-            LaneBits same;
-            for (int j = 0; j < kLanes; ++j) {
-                const int kj = table.pieceIndex(seg[j].sFront);
-                k[j] = kj;
-                same[j] = ((kj == 0 || ends[size_t(kj) - 1] <= seg[j].sBack) &&
-                           (size_t(kj) == ends.size() || seg[j].sBack < ends[size_t(kj)]))
-                              ? -1
-                              : 0;
-            }
-            inPiece = candidate & same;
-        }
-        // The pieces' coefficients: one broadcast when the four lanes share their piece (along a ray the
-        // common case), else a gather per lane. Lanes outside their piece compute on regardless (discarded).
+    // A piece's coefficients in lanes: one piece's broadcast (`piece` its index, -1 before the first), or each
+    // lane's own (a gather, piece -1).
+    struct PieceLanes {
         Lanes origin, alpha0, alphaSlope, rgb0[3], rgbSlope[3];
-        if (k[0] == k[1] && k[0] == k[2] && k[0] == k[3]) {
-            const TransferFunctionPiece &p = table.piece(int(k[0]));
+        std::int64_t piece = -1;
+        [[gnu::always_inline]] void set(const TransferFunctionPiece &p, std::int64_t k) {
             origin = broadcast(p.sOrigin), alpha0 = broadcast(p.alpha0), alphaSlope = broadcast(p.alphaSlope);
             for (int c = 0; c < 3; ++c) rgb0[c] = broadcast(p.rgb0[c]), rgbSlope[c] = broadcast(p.rgbSlope[c]);
-        } else {
+            piece = k;
+        }
+        [[gnu::always_inline]] void gather(const TransferFunctionTable &table, const std::int64_t k[kLanes]) {
             const TransferFunctionPiece *p[kLanes] = {&table.piece(int(k[0])), &table.piece(int(k[1])),
                                                       &table.piece(int(k[2])), &table.piece(int(k[3]))};
             origin = Lanes{p[0]->sOrigin, p[1]->sOrigin, p[2]->sOrigin, p[3]->sOrigin};
@@ -148,7 +143,115 @@ struct AccurateIntegrator::BlockKernel {
                 rgb0[c] = Lanes{p[0]->rgb0[c], p[1]->rgb0[c], p[2]->rgb0[c], p[3]->rgb0[c]};
                 rgbSlope[c] = Lanes{p[0]->rgbSlope[c], p[1]->rgbSlope[c], p[2]->rgbSlope[c], p[3]->rgbSlope[c]};
             }
+            piece = -1;
         }
+    };
+
+    // What every block of one call reads from the integrator, taken once per call.
+    struct Context {
+        const AccurateIntegrator &self;
+        const TransferFunctionTable &table;
+        const double *ends;
+        size_t endCount;
+        CountedEdges counted;
+        explicit Context(const AccurateIntegrator &integrator)
+            : self(integrator), table(integrator.table_), ends(integrator.table_.boundaries().data()),
+              endCount(integrator.table_.boundaries().size()) {
+            if (endCount > kCountedBoundaries) return;
+            counted.groups = (endCount + kLanes - 1) / kLanes;
+            for (size_t i = 0; i < counted.groups * kLanes; ++i)
+                counted.edge[i] = broadcast(i < endCount ? ends[i] : -std::numeric_limits<double>::infinity());
+        }
+    };
+
+    template <int kPairs, bool kCenter, int kTerms, int kExpTerms>
+    [[gnu::always_inline]] static inline Lanes deficit(const GaussRule &rule, Lanes beta, Lanes g0, Lanes rho) {
+        return fastTransmittanceDeficit<kPairs, kCenter, kTerms, kExpTerms, Lanes>(rule, beta, g0, rho);
+    }
+
+    // The block's segments as three vectors (fronts, backs, lengths). A whole block is twelve consecutive
+    // doubles F0 B0 L0 F1 | B1 L1 F2 B2 | L2 F3 B3 L3: loaded in 128-bit pairs as {F0 B0 F2 B2}, {F1 B1 F3 B3},
+    // {L0 F1 L2 F3}, {B1 L1 B3 L3} and combined by one unpack-low, one unpack-high and one blend.
+    [[gnu::always_inline]] static inline void loadSegments(const RaySegment *seg, Lanes &sF, Lanes &sB, Lanes &len) {
+        static_assert(sizeof(RaySegment) == 3 * sizeof(double), "segments are three packed doubles");
+        typedef double Pair __attribute__((vector_size(2 * sizeof(double))));
+        const char *m = reinterpret_cast<const char *>(seg);
+        // Doubles first, first + 1, second, second + 1 of the block.
+        auto pairs = [m](int first, int second) __attribute__((always_inline)) {
+            Pair low, high;
+            std::memcpy(&low, m + first * sizeof(double), sizeof low);
+            std::memcpy(&high, m + second * sizeof(double), sizeof high);
+            return Lanes(__builtin_shufflevector(low, high, 0, 1, 2, 3));
+        };
+        const Lanes even = pairs(0, 6), odd = pairs(3, 9), lowLengths = pairs(2, 8), highLengths = pairs(4, 10);
+        sF = __builtin_shufflevector(even, odd, 0, 4, 2, 6);
+        sB = __builtin_shufflevector(even, odd, 1, 5, 3, 7);
+        len = __builtin_shufflevector(lowLengths, highLengths, 0, 5, 2, 7);
+    }
+
+    template <bool kAvx2>
+    [[gnu::always_inline]] static inline void colors(const Context &ctx, PieceLanes &pieces, const RaySegment *seg,
+                                                     size_t n, Block &out) {
+        const AccurateIntegrator &self = ctx.self;
+        RaySegment padded[kLanes];
+        if (n < kLanes) { // a short block: the missing lanes repeat the last segment with length 0 (no lane)
+            for (size_t j = 0; j < kLanes; ++j)
+                padded[j] = j < n ? seg[j] : RaySegment{seg[n - 1].sFront, seg[n - 1].sBack, 0.0};
+            seg = padded;
+        }
+        Lanes sF, sB, len;
+        loadSegments(seg, sF, sB, len);
+        // colorOf's own tests: a positive length, a varying scalar, the back in the front's piece.
+        const LaneBits candidate = (len > 0) & (sF != sB);
+        const TransferFunctionTable &table = ctx.table;
+        LaneBits inPiece;
+        bool shared; // the four lanes lie in one piece (their fronts do; the backs are in inPiece)
+        std::int64_t k[kLanes];
+        if (ctx.counted.groups > 0) {
+            // pieceIndex's count, lane-wise: k = #{i : !(s < b_i)} = size + sum of the masks (s < b_i) (-1 or 0).
+            // For sorted boundaries the back lies in the front's piece exactly when its count is the same
+            // (colorOf's two tests; a NaN back counts differently or fails the boxes below).
+            const Lanes *edge = ctx.counted.edge;
+            LaneBits below = ((sF < edge[0]) + (sF < edge[1])) + ((sF < edge[2]) + (sF < edge[3]));
+            LaneBits belowBack = ((sB < edge[0]) + (sB < edge[1])) + ((sB < edge[2]) + (sB < edge[3]));
+            if (ctx.counted.groups > 1) { // 5 to 8 boundaries
+                below += ((sF < edge[4]) + (sF < edge[5])) + ((sF < edge[6]) + (sF < edge[7]));
+                belowBack += ((sB < edge[4]) + (sB < edge[5])) + ((sB < edge[6]) + (sB < edge[7]));
+            }
+            inPiece = candidate & (below == belowBack);
+            const LaneBits kF = std::int64_t(ctx.endCount) + below;
+            shared = laneMask<kAvx2>(kF == __builtin_shufflevector(kF, kF, 0, 0, 0, 0)) == kAllLanes;
+            k[0] = kF[0];
+            if (!shared)
+                for (int j = 1; j < kLanes; ++j) k[j] = kF[j];
+        } else {
+            const double *ends = ctx.ends;
+            const size_t endCount = ctx.endCount;
+            LaneBits same;
+            for (int j = 0; j < kLanes; ++j) {
+                const int kj = table.pieceIndex(seg[j].sFront);
+                k[j] = kj;
+                same[j] = ((kj == 0 || ends[size_t(kj) - 1] <= seg[j].sBack) &&
+                           (size_t(kj) == endCount || seg[j].sBack < ends[size_t(kj)]))
+                              ? -1
+                              : 0;
+            }
+            inPiece = candidate & same;
+            shared = k[0] == k[1] && k[0] == k[2] && k[0] == k[3];
+        }
+        // The pieces' coefficients: when the four lanes share their piece (along a ray the common case), that
+        // piece's broadcasts, kept from the previous block if it had the same one; else a gather per lane. Lanes
+        // outside their piece compute on regardless (discarded).
+        PieceLanes gathered;
+        const PieceLanes *coefficients = &pieces;
+        if (shared) {
+            if (pieces.piece != k[0]) pieces.set(table.piece(int(k[0])), k[0]);
+        } else {
+            gathered.gather(table, k);
+            coefficients = &gathered;
+        }
+        const Lanes origin = coefficients->origin, alpha0 = coefficients->alpha0, alphaSlope = coefficients->alphaSlope;
+        const Lanes *rgb0 = coefficients->rgb0, *rgbSlope = coefficients->rgbSlope;
         // The fast path's arithmetic (singlePieceFast), lane-wise, in the same order: the opacities, depth
         // and A of a lane are singlePieceFast's bits (the depth excess and e^-D - 1 picked per lane as there).
         const Lanes dsF = sF - origin, dsB = sB - origin;
@@ -157,7 +260,11 @@ struct AccurateIntegrator::BlockKernel {
         const Lanes rho = h / wm, r = absLanes(rho);
         const Lanes g0 = self.extinction_.lanes(am);
         const LaneBits dense = r > kFastMaxRatio;
-        const Lanes meanG = g0 + (dense ? meanExtinctionExcess(r) : meanExtinctionExcessShort(r));
+        // The 7-term excess only where a lane needs it (r > 1/32): a lane's value is the same either way.
+        const Lanes excess = laneMask<kAvx2>(dense) != 0
+                                 ? (dense ? meanExtinctionExcess(r) : meanExtinctionExcessShort(r))
+                                 : meanExtinctionExcessShort(r);
+        const Lanes meanG = g0 + excess;
         const Lanes beta = 0.5 * len * self.invUnitDistance_;
         const Lanes depth = 2 * beta * meanG;
         const LaneBits deep = depth > kFastMaxDepth;
@@ -167,121 +274,163 @@ struct AccurateIntegrator::BlockKernel {
         const LaneBits fits =
             inPiece & (r <= kDenseMaxRatio) & (depth <= kDeepMaxDepth) & (slope <= limit * meanG);
         const LaneBits contributes = depth > 0;
-        const LaneBits lanes = fits & contributes;
-        // Per lane: bit 0 computed here, bit 1 contributes nothing (a zero opacity or an underflowing depth,
-        // as in singlePieceFast), bits 2-6 what the block's configuration needs (see above).
-        const LaneBits code = (lanes & 1) | ((fits & ~contributes) & 2) | ((lanes & deep) & 4) | ((lanes & dense) & 8) |
-                              ((lanes & (slope > kDenseSlope4 * meanG)) & 16) |
-                              ((lanes & (slope > kFastSlope3 * meanG)) & 32) |
-                              ((lanes & (slope > kFastSlope4 * meanG)) & 64);
-        std::int64_t flags = 0;
-        for (int j = 0; j < kLanes; ++j) {
-            const std::int64_t c = size_t(j) < n ? code[j] : 2; // a padding lane: nothing
-            out.kind[j] = (c & 1) ? LaneKind::kLanes : (c & 2) ? LaneKind::kNothing : LaneKind::kScalar;
-            flags |= c;
-        }
-        if (!(flags & 1)) return;
+        const LaneBits lanes = fits & contributes; // never a padding lane: its length 0 fails `candidate`
+        const unsigned valid = (1u << n) - 1;
+        out.inLanes = laneMask<kAvx2>(lanes);
+        out.nothing = (laneMask<kAvx2>(fits & ~contributes) | ~valid) & kAllLanes;
+        if (out.inLanes == 0) return;
+        // The block's configuration (see above), from the lanes computed here: any deep lane; else any dense
+        // lane (then n = 5 if one has nu' > 1/2); else the highest thin rule a lane needs.
         const GaussRule *const *rules = self.fastRules_.rules; // n = 3, 4, 5
         Lanes absorbed, sum;
-        if (flags & 4) { // a deep lane: the deep box's configuration, n = 5
+        if (laneMask<kAvx2>(lanes & deep) != 0) { // the deep box's configuration, n = 5
             absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
             sum = deficit<2, true, 8, 12>(*rules[2], beta, g0, rho);
         } else {
             absorbed = -expm1NegativeTaylor<12>(depth);
-            if (flags & 8) { // a dense lane: n = 4 if every lane has nu' <= 1/2, else n = 5
-                sum = (flags & 16) ? deficit<2, true, 8, 7>(*rules[2], beta, g0, rho)
-                                   : deficit<2, false, 8, 7>(*rules[1], beta, g0, rho);
-            } else { // all thin: the highest of the lanes' rules
-                sum = (flags & 64)   ? deficit<2, true, 5, 7>(*rules[2], beta, g0, rho)
-                      : (flags & 32) ? deficit<2, false, 5, 7>(*rules[1], beta, g0, rho)
-                                     : deficit<1, true, 5, 7>(*rules[0], beta, g0, rho);
+            if (laneMask<kAvx2>(lanes & dense) != 0) {
+                sum = laneMask<kAvx2>(lanes & (slope > kDenseSlope4 * meanG)) != 0
+                          ? deficit<2, true, 8, 7>(*rules[2], beta, g0, rho)
+                          : deficit<2, false, 8, 7>(*rules[1], beta, g0, rho);
+            } else if (laneMask<kAvx2>(lanes & (slope > kFastSlope4 * meanG)) != 0) {
+                sum = deficit<2, true, 5, 7>(*rules[2], beta, g0, rho);
+            } else if (laneMask<kAvx2>(lanes & (slope > kFastSlope3 * meanG)) != 0) {
+                sum = deficit<2, false, 5, 7>(*rules[1], beta, g0, rho);
+            } else {
+                sum = deficit<1, true, 5, 7>(*rules[0], beta, g0, rho);
             }
         }
         const Lanes weight = 0.5 * sum + absorbed; // J - e^-D
-        double *channels[3] = {out.r, out.g, out.b};
-        for (int c = 0; c < 3; ++c) {
+        auto channel = [&](int c) __attribute__((always_inline)) {
             const Lanes cFront = rgb0[c] + rgbSlope[c] * dsF, cBack = rgb0[c] + rgbSlope[c] * dsB;
-            const Lanes value = cFront * absorbed + (cBack - cFront) * weight;
-            std::memcpy(channels[c], &value, sizeof value);
-        }
-        std::memcpy(out.a, &absorbed, sizeof absorbed);
+            return cFront * absorbed + (cBack - cFront) * weight;
+        };
+        out.r = channel(0);
+        out.g = channel(1);
+        out.b = channel(2);
+        out.a = absorbed;
     }
 
+    // The block's four lanes of (r, g, b, a) turned into one {r, g, b, a} vector per segment (a 4x4 transpose:
+    // unpack low and high pairs, then exchange 128-bit halves), for the vector composition of run.
+    [[gnu::always_inline]] static inline void transpose(const Block &block, Lanes segment[kLanes]) {
+        const Lanes rgEven = __builtin_shufflevector(block.r, block.g, 0, 4, 2, 6); // r0 g0 r2 g2
+        const Lanes rgOdd = __builtin_shufflevector(block.r, block.g, 1, 5, 3, 7);  // r1 g1 r3 g3
+        const Lanes baEven = __builtin_shufflevector(block.b, block.a, 0, 4, 2, 6); // b0 a0 b2 a2
+        const Lanes baOdd = __builtin_shufflevector(block.b, block.a, 1, 5, 3, 7);  // b1 a1 b3 a3
+        segment[0] = __builtin_shufflevector(rgEven, baEven, 0, 1, 4, 5);
+        segment[1] = __builtin_shufflevector(rgOdd, baOdd, 0, 1, 4, 5);
+        segment[2] = __builtin_shufflevector(rgEven, baEven, 2, 3, 6, 7);
+        segment[3] = __builtin_shufflevector(rgOdd, baOdd, 2, 3, 6, 7);
+    }
+
+    // addSegment's composition, t = 1 - a and then c += t * c_seg for c = r, g, b, a, on the pixel held as one
+    // vector {r, g, b, a}: t is computed in all four lanes at once from a broadcast of the opacity lane (so it is
+    // 1 - a, the same subtraction, in every lane) and multiplies the segment's {r, g, b, a} lane by lane (the
+    // same multiplication and addition per channel as addSegment's scalar code); lane 0 of t is the scalar for
+    // the termination test.
+    struct Pixel {
+        Lanes rgba;
+        [[gnu::always_inline]] Lanes transmittance() const {
+            return broadcast(1.0) - __builtin_shufflevector(rgba, rgba, 3, 3, 3, 3);
+        }
+        [[gnu::always_inline]] void composite(Lanes t, Lanes segment) { rgba += t * segment; }
+    };
+
+    template <bool kAvx2>
     [[gnu::always_inline]] static inline size_t run(const AccurateIntegrator &self, const RaySegment *segments,
                                                     size_t count, Rgba &acc, double terminateBelow) {
-        Rgba pixel = acc; // in registers across the blocks
+        const Context ctx(self);
+        PieceLanes pieces; // the shared piece of the last block that had one
+        Pixel pixel{{acc.r, acc.g, acc.b, acc.a}}; // in registers across the blocks
+        auto finish = [&](size_t composited) __attribute__((always_inline)) {
+            acc = {pixel.rgba[0], pixel.rgba[1], pixel.rgba[2], pixel.rgba[3]};
+            return composited;
+        };
         size_t done = 0;
         while (done < count) {
-            if (1.0 - pixel.a < terminateBelow) break; // before each segment, as the default loop
+            const Lanes t0 = pixel.transmittance();
+            if (t0[0] < terminateBelow) break; // before each segment, as the default loop
             const size_t n = std::min<size_t>(kLanes, count - done);
             Block block;
-            colors(self, segments + done, n, block);
+            colors<kAvx2>(ctx, pieces, segments + done, n, block);
+            if (block.inLanes == kAllLanes) {
+                // The common case (about 99% of Blunt Fin's blocks): four lanes, composited straight from the
+                // block's vectors, with the termination test before each (j = 0 was checked above).
+                Lanes segment[kLanes];
+                transpose(block, segment);
+                pixel.composite(t0, segment[0]);
+#pragma GCC unroll 3
+                for (size_t j = 1; j < kLanes; ++j) {
+                    const Lanes t = pixel.transmittance();
+                    if (t[0] < terminateBelow) return finish(done + j);
+                    pixel.composite(t, segment[j]);
+                }
+                done += kLanes;
+                continue;
+            }
             for (size_t j = 0; j < n; ++j) {
-                if (j > 0 && 1.0 - pixel.a < terminateBelow) { // (j = 0 was checked before the block)
-                    acc = pixel;
-                    return done + j;
-                }
-                Rgba seg;
-                if (block.kind[j] == LaneKind::kLanes) {
-                    seg = {block.r[j], block.g[j], block.b[j], block.a[j]};
-                } else if (block.kind[j] == LaneKind::kNothing ||
-                           !self.segmentColor(segments[done + j].sFront, segments[done + j].sBack,
-                                              segments[done + j].length, seg)) {
-                    continue; // nothing to add: the pixel keeps its bits, as with addSegment
-                }
-                const double t = 1 - pixel.a; // addSegment's composition
-                pixel.r += t * seg.r;
-                pixel.g += t * seg.g;
-                pixel.b += t * seg.b;
-                pixel.a += t * seg.a;
+                const Lanes t = pixel.transmittance();
+                if (j > 0 && t[0] < terminateBelow) return finish(done + j); // (j = 0 was checked before the block)
+                const LaneKind kind = block.kind(j);
+                if (kind == LaneKind::kLanes) {
+                    pixel.composite(t, Lanes{block.r[j], block.g[j], block.b[j], block.a[j]});
+                } else if (kind == LaneKind::kScalar) {
+                    const RaySegment &s = segments[done + j];
+                    Rgba seg;
+                    if (self.segmentColor(s.sFront, s.sBack, s.length, seg))
+                        pixel.composite(t, Lanes{seg.r, seg.g, seg.b, seg.a});
+                } // kNothing: nothing to add, the pixel keeps its bits, as with addSegment
             }
             done += n;
         }
-        acc = pixel;
-        return done;
+        return finish(done);
     }
 
     // The own (C, A) of every segment as run composites them (blockSegmentColors).
+    template <bool kAvx2>
     [[gnu::always_inline]] static inline size_t colorList(const AccurateIntegrator &self, const RaySegment *segments,
                                                           size_t count, Rgba *out, bool *contributes) {
+        const Context ctx(self);
+        PieceLanes pieces;
         size_t inLanes = 0;
         for (size_t base = 0; base < count; base += kLanes) {
             const size_t n = std::min<size_t>(kLanes, count - base);
             Block block;
-            colors(self, segments + base, n, block);
+            colors<kAvx2>(ctx, pieces, segments + base, n, block);
             for (size_t j = 0; j < n; ++j) {
                 const RaySegment &s = segments[base + j];
                 Rgba &o = out[base + j];
                 o = {};
-                if (block.kind[j] == LaneKind::kLanes) {
+                const LaneKind kind = block.kind(j);
+                if (kind == LaneKind::kLanes) {
                     o = {block.r[j], block.g[j], block.b[j], block.a[j]};
                     ++inLanes;
                 }
-                contributes[base + j] = block.kind[j] == LaneKind::kLanes ||
-                                        (block.kind[j] == LaneKind::kScalar &&
-                                         self.segmentColor(s.sFront, s.sBack, s.length, o));
+                contributes[base + j] = kind == LaneKind::kLanes || (kind == LaneKind::kScalar &&
+                                                                     self.segmentColor(s.sFront, s.sBack, s.length, o));
             }
         }
         return inLanes;
     }
     static size_t colorListBaseline(const AccurateIntegrator &self, const RaySegment *segments, size_t count,
                                     Rgba *out, bool *contributes) {
-        return colorList(self, segments, count, out, contributes);
+        return colorList<false>(self, segments, count, out, contributes);
     }
     __attribute__((target("avx2"))) static size_t colorListAvx2(const AccurateIntegrator &self,
                                                                 const RaySegment *segments, size_t count, Rgba *out,
                                                                 bool *contributes) {
-        return colorList(self, segments, count, out, contributes);
+        return colorList<true>(self, segments, count, out, contributes);
     }
 
     static size_t runBaseline(const AccurateIntegrator &self, const RaySegment *segments, size_t count, Rgba &acc,
                               double terminateBelow) {
-        return run(self, segments, count, acc, terminateBelow);
+        return run<false>(self, segments, count, acc, terminateBelow);
     }
     // AVX2 only ("fma" is not added: contraction would change the bits between the two versions).
     __attribute__((target("avx2"))) static size_t runAvx2(const AccurateIntegrator &self, const RaySegment *segments,
                                                           size_t count, Rgba &acc, double terminateBelow) {
-        return run(self, segments, count, acc, terminateBelow);
+        return run<true>(self, segments, count, acc, terminateBelow);
     }
 };
 

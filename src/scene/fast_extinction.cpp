@@ -2,7 +2,7 @@
 
 namespace tetscan {
 
-ExtinctionTable::ExtinctionTable() : knots_(size_t(kBinades) << kMantissaBits) {
+ExtinctionTable::ExtinctionTable() : knots_(kKnots) {
     // Knot k: binade e = k / 2^7 - 20, slice j = k mod 2^7, w in [2^e (1 + j/128), 2^e (1 + (j+1)/128)),
     // w_k its middle 2^e (1 + (j + 1/2) / 128), so |w - w_k| <= 2^e / 256 <= w_k / 256.
     for (size_t k = 0; k < knots_.size(); ++k) {

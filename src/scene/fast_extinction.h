@@ -19,6 +19,7 @@ namespace tetscan {
 // halves otherwise, with the same IEEE operations (so the same bits) either way.
 typedef double DoubleLanes __attribute__((vector_size(4 * sizeof(double))));
 typedef std::int64_t Int64Lanes __attribute__((vector_size(4 * sizeof(double))));
+typedef std::uint64_t Uint64Lanes __attribute__((vector_size(4 * sizeof(double))));
 
 // g(a) = -ln(1 - a) for a in [0, kMaxOpacity], relative error below kExtinctionRelativeError (plus a few
 // ulps of rounding). Near a = 1 the function is steep, so the knots are geometric in w = 1 - a: the
@@ -31,6 +32,9 @@ class ExtinctionTable {
     static constexpr int kMantissaBits = 7;
     // w = 1 - a >= 1 - kMaxOpacity = 1e-6 > 2^-20: twenty binades below 1.
     static constexpr int kBinades = 20;
+    // The number of knots: a slice of every binade (the table's size, fast_extinction.cpp). A
+    // constant, so that the lane version's clamp of the index needs no load of the vector's size.
+    static constexpr size_t kKnots = size_t(kBinades) << kMantissaBits;
     static constexpr int kTerms = 6;
     // Truncation of L after 6 terms, |v| <= vMax = 1/255 (1/256 plus the rounding of w = 1 - a):
     // relative to g >= |v|, the tail is at most vMax^6 / (7 (1 - vMax)) = 5.2e-16; rounded up.
@@ -64,10 +68,13 @@ class ExtinctionTable {
         constexpr int kShift = 52 - kMantissaBits;
         const DoubleLanes w = 1 - a;
         const Int64Lanes bits = (Int64Lanes)w;
-        const Int64Lanes index = (bits >> kShift) - (std::int64_t(1023 - kBinades) << kMantissaBits);
+        // A logical shift, as operator()'s on the unsigned bits (AVX2 has no 64-bit arithmetic shift: a signed
+        // one costs three instructions more).
+        const Int64Lanes index =
+            (Int64Lanes)((Uint64Lanes)bits >> kShift) - (std::int64_t(1023 - kBinades) << kMantissaBits);
         const DoubleLanes wKnot =
             (DoubleLanes)((bits & ~((std::int64_t(1) << kShift) - 1)) | (std::int64_t(1) << (kShift - 1)));
-        const std::uint64_t last = knots_.size() - 1;
+        constexpr std::uint64_t last = kKnots - 1;
         DoubleLanes gKnot;
         for (int j = 0; j < 4; ++j) { // NaN or direct lanes may index anywhere: clamped (their g is replaced below)
             const std::uint64_t i = std::uint64_t(index[j]);
