@@ -1,6 +1,7 @@
 #include "parallel/parallel_render.h"
 
 #include "core/check.h"
+#include "core/run_on_threads.h"
 #include "core/cpu_timer.h"
 #include "core/error.h"
 #include "parallel/partition.h"
@@ -80,18 +81,42 @@ class ByteReader {
     size_t at_ = 0;
 };
 
-// Keeps the faces that can cover a pixel centre of the image, with their screen boxes (in step).
-void keepVisible(const TriangleSetup &setup, int width, int height, std::vector<RenderTriangle> &tris,
-                 std::vector<FaceBoxes> &boxes, size_t from) {
-    size_t keep = from;
+// Below this many faces per thread the boxes are computed on one thread (starting threads costs more).
+constexpr size_t kBoxFacesPerThread = 4096;
+
+// Keeps the faces from `from` on that can cover a pixel centre of the image, with their screen boxes (in
+// step, in order). The boxes (TriangleSetup::bounds, most of the work estimate) are computed on `threads`
+// threads, each compacting a contiguous range in place into its own list of boxes; the ranges are then
+// closed up. Returns the CPU time of the threads other than the caller's.
+double keepVisible(const TriangleSetup &setup, int width, int height, std::vector<RenderTriangle> &tris,
+                   std::vector<FaceBoxes> &boxes, size_t from, int threads = 1) {
+    const size_t n = tris.size() - from;
+    threads = int(std::min<size_t>(size_t(std::max(threads, 1)), std::max<size_t>(n / kBoxFacesPerThread, 1)));
     boxes.resize(from);
-    for (size_t k = from; k < tris.size(); ++k) {
-        FaceBoxes b;
-        if (!screenBoxes(setup, tris[k], width, height, b)) continue;
-        tris[keep++] = tris[k];
-        boxes.push_back(b);
+    std::vector<std::vector<FaceBoxes>> parts(static_cast<size_t>(threads)); // threads 1..; thread 0 appends to `boxes`
+    std::vector<size_t> kept(static_cast<size_t>(threads), 0);
+    auto rangeBegin = [&](int w) { return from + n * size_t(w) / size_t(threads); };
+    const double otherCpu = runOnThreads(threads, [&](int w) {
+        std::vector<FaceBoxes> &out = w == 0 ? boxes : parts[size_t(w)];
+        const size_t begin = rangeBegin(w), end = rangeBegin(w + 1);
+        size_t keep = begin;
+        for (size_t k = begin; k < end; ++k) {
+            FaceBoxes b;
+            if (!screenBoxes(setup, tris[k], width, height, b)) continue;
+            tris[keep++] = tris[k];
+            out.push_back(b);
+        }
+        kept[size_t(w)] = keep - begin;
+    });
+    size_t at = from + kept[0];
+    for (int w = 1; w < threads; ++w) {
+        const size_t begin = rangeBegin(w);
+        std::copy(tris.begin() + long(begin), tris.begin() + long(begin + kept[size_t(w)]), tris.begin() + long(at));
+        at += kept[size_t(w)];
+        boxes.insert(boxes.end(), parts[size_t(w)].begin(), parts[size_t(w)].end());
     }
-    tris.resize(keep);
+    tris.resize(at);
+    return otherCpu;
 }
 
 // The rows and columns histograms of `region` from the local boxes, summed over `group`.
@@ -258,11 +283,16 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
     });
     const int width = frame.width, height = frame.height;
     const TriangleSetup setup(*camera, frame.sceneRadius);
+    // This rank's threads (the work estimate's boxes and the render): the node's cores shared by its ranks.
+    const int onNode = comm.ranksOnThisNode();
+    const int rankThreads = frame.threads > 0 ? frame.threads : threadsPerRank(onNode);
     const WorkCoefficients &k = frame.coefficients;
     lap(&PhaseSeconds::distribute);
 
     // Steps 2 and 3.
-    comm.collectively("estimating the work", [&] { keepVisible(setup, width, height, local, boxes, 0); });
+    comm.collectively("estimating the work", [&] {
+        me.phasesCpu.estimate += keepVisible(setup, width, height, local, boxes, 0, rankThreads);
+    });
     Region region{0, 0, width, height};
     if (frame.scheme == Scheme::Horizontal) {
         const auto hist = groupHistograms(comm, boxes, region, false);
@@ -348,12 +378,11 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
 
     // Step 4: render this rank's region, then rank 0 assembles the frame.
     Image tile;
-    const int onNode = comm.ranksOnThisNode();
     comm.collectively("rendering", [&] {
         tile = Image(region.x1 - region.x0, region.y1 - region.y0);
         ScanlineOptions options;
         options.terminationTransmittance = frame.terminationTransmittance;
-        options.threads = frame.threads > 0 ? frame.threads : threadsPerRank(onNode);
+        options.threads = rankThreads;
         const ScanlineRenderer renderer(*camera, *integrator, frame.cellData, frame.sceneRadius, options);
         // The bounds of the work estimate, from `setup` (the same camera and scene radius): computed once.
         TETSCAN_CHECK(boxes.size() == local.size());
