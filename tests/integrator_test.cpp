@@ -1052,12 +1052,14 @@ TEST(BlockPath, LanesAreWithinTheBoundOfTheReferenceAndGiveTheScalarOpacity) {
     EXPECT_GT(shortBlocks, 20u);
 }
 
-// addSegmentsWith(isa) against the baseline: the same returned count and the same pixel bits, on the rays of
-// randomRay over random maps and the thresholds of early termination (blockSegmentColors compares the
-// lanes alone, above).
-TEST(BlockPath, Avx2GivesTheBaselineBitsThroughComposition) {
+// addSegmentsWith(isa) for every instruction set this CPU has, and addSegments (the run-time dispatch), against
+// the baseline: the same returned count and the same pixel bits, on the rays of randomRay over random maps and
+// the thresholds of early termination (blockSegmentColors compares the lanes alone, above). A CPU without AVX2
+// checks the dispatch alone.
+TEST(BlockPath, EveryIsaGivesTheBaselineBitsThroughComposition) {
     using Isa = AccurateIntegrator::BlockIsa;
-    if (!AccurateIntegrator::avx2Available()) GTEST_SKIP() << "this CPU has no AVX2";
+    std::vector<Isa> isas{Isa::kBaseline};
+    if (AccurateIntegrator::avx2Available()) isas.push_back(Isa::kAvx2);
     std::mt19937_64 rng(20261223);
     int segments = 0;
     for (int t = 0; t < 16; ++t) {
@@ -1067,17 +1069,23 @@ TEST(BlockPath, Avx2GivesTheBaselineBitsThroughComposition) {
             const std::vector<RaySegment> segs = randomRay(rng, tf.unitDistance(), size_t(1 + ray * 5));
             segments += int(segs.size());
             for (double terminateBelow : {0.0, 1e-3, 0.3}) {
-                Rgba baseline{0.0, -0.0, 0.0, 0.0}, avx2 = baseline;
+                Rgba baseline{0.0, -0.0, 0.0, 0.0};
                 const size_t baselineDone =
                     accurate.addSegmentsWith(Isa::kBaseline, segs.data(), segs.size(), baseline, terminateBelow);
-                const size_t avx2Done =
-                    accurate.addSegmentsWith(Isa::kAvx2, segs.data(), segs.size(), avx2, terminateBelow);
-                ASSERT_EQ(avx2Done, baselineDone) << "map " << t << " ray " << ray;
-                EXPECT_TRUE(sameBits(avx2, baseline)) << "map " << t << " ray " << ray;
+                Rgba dispatched{0.0, -0.0, 0.0, 0.0};
+                ASSERT_EQ(accurate.addSegments(segs.data(), segs.size(), dispatched, terminateBelow), baselineDone);
+                EXPECT_TRUE(sameBits(dispatched, baseline)) << "map " << t << " ray " << ray << " (dispatch)";
+                for (Isa isa : isas) {
+                    Rgba acc{0.0, -0.0, 0.0, 0.0};
+                    ASSERT_EQ(accurate.addSegmentsWith(isa, segs.data(), segs.size(), acc, terminateBelow), baselineDone)
+                        << "map " << t << " ray " << ray;
+                    EXPECT_TRUE(sameBits(acc, baseline)) << "map " << t << " ray " << ray << " isa " << int(isa);
+                }
             }
         }
     }
-    std::printf("[ measured ] AVX2 through composition: %d segments, the baseline's bits\n", segments);
+    std::printf("[ measured ] %zu instruction set(s) and the dispatch through composition: %d segments, the "
+                "baseline's bits\n", isas.size(), segments);
 }
 
 TEST(BlockPath, TerminationStopsAtTheSameSegmentAsTheLoop) {
