@@ -108,7 +108,9 @@ TEST(ForwardPlan, EveryRankOfEachHalfIsReachedAndPairsAreMutual) {
                 EXPECT_NE(to < p0, r < p0) << "p=" << p << " rank " << r << " sends within its own half";
                 receivesFrom[size_t(to)].insert(r);
             }
-            if (p >= 2) EXPECT_FALSE(plan.sendTo.empty()) << "p=" << p << " rank " << r;
+            if (p >= 2) {
+                EXPECT_FALSE(plan.sendTo.empty()) << "p=" << p << " rank " << r;
+            }
         }
         // Every rank of the first half hears from the second half; a second-half rank hears from its partner
         // (the unpaired last rank of an odd group hears from nobody: its half gets the first half's faces
@@ -361,7 +363,9 @@ TEST_P(MpiRender, ImageIsBitIdenticalToOneRank) {
     EXPECT_EQ(sumOver(run.stats, "triangles_distributed"), total);
     for (const auto &r : run.stats["per_rank"])
         EXPECT_LE(r["triangles_distributed"].get<uint64_t>(), total / ranks + 1);
-    if (ranks > 1) EXPECT_GT(sumOver(run.stats, "bytes_sent"), 0u);
+    if (ranks > 1) {
+        EXPECT_GT(sumOver(run.stats, "bytes_sent"), 0u);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(RanksAndSchemes, MpiRender,
@@ -446,7 +450,9 @@ void expectCleanFailure(const test::CommandResult &r, int code, const std::strin
     EXPECT_EQ(r.exitCode, code) << r.err;
     const size_t at = r.err.find("tetscan: " + message);
     EXPECT_NE(at, std::string::npos) << r.err;
-    if (at != std::string::npos) EXPECT_EQ(r.err.find("tetscan: " + message, at + 1), std::string::npos) << r.err;
+    if (at != std::string::npos) {
+        EXPECT_EQ(r.err.find("tetscan: " + message, at + 1), std::string::npos) << r.err;
+    }
 }
 
 TEST(MpiRenderFailures, MissingMeshFailsOnEveryRank) {

@@ -253,6 +253,24 @@ constexpr int kStripsPerThread = 4;
 // the strip sizes only, which cannot change a pixel).
 constexpr double kSpanCostInPixels = 8;
 
+// Row offsets [0, ..., rows] cutting rows 0 .. rows - 1 (work per row rowWork[r], summing to total) into
+// `count` <= rows strips of at least one row each, strip k starting at the first row where the work before it
+// reaches k / count of the total.
+std::vector<int> cutAtEqualWork(const std::vector<double> &rowWork, double total, int count) {
+    const int rows = int(rowWork.size()) - 1;
+    std::vector<int> start(size_t(count) + 1, rows);
+    start[0] = 0;
+    double workBefore = 0;
+    int r = 0;
+    for (int k = 1; k < count; ++k) {
+        const double share = total * k / count;
+        const int previous = r;
+        while (r < rows - (count - k) && (r <= previous || workBefore < share)) workBefore += rowWork[size_t(r++)];
+        start[size_t(k)] = r;
+    }
+    return start;
+}
+
 } // namespace
 
 RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &triangles, Region region, Image &image,
@@ -340,22 +358,13 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             const int64_t entering = b.bucketStart[size_t(r) + 1] - b.bucketStart[size_t(r)];
             b.slotBound = std::max(b.slotBound, size_t((r > 0 ? activeCount[size_t(r - 1)] : 0) + entering));
         }
-        std::vector<int> stripStart(size_t(stripCount) + 1, region.y1);
-        stripStart[0] = region.y0;
-        double before = 0;
-        int r = 0;
-        for (int k = 1; k < stripCount; ++k) {
-            const double share = total * k / stripCount;
-            const int previous = r;
-            while (r < rows - (stripCount - k) && (r <= previous || before < share)) before += rowWork[size_t(r++)];
-            stripStart[size_t(k)] = region.y0 + r;
-        }
+        const std::vector<int> stripStart = cutAtEqualWork(rowWork, total, stripCount);
         std::vector<const PendingTriangle *> active;
         int row = region.y0;
         for (int k = 0; k < stripCount; ++k) {
             Strip &s = strips[size_t(k)];
-            s.y0 = stripStart[size_t(k)];
-            s.y1 = stripStart[size_t(k) + 1];
+            s.y0 = region.y0 + stripStart[size_t(k)];
+            s.y1 = region.y0 + stripStart[size_t(k) + 1];
             for (; row < s.y0; ++row) {
                 const size_t r = size_t(row - region.y0);
                 for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);

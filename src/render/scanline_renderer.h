@@ -55,8 +55,9 @@ struct RenderStats {
     int threads = 1;
     double renderSeconds = 0;  // wall time
     double renderCpuSeconds = 0; // CPU time, summed over the threads
-    // Of which projection, candidate pixels and y-bucketing (thread CPU time); the rest of a face's set-up
-    // (edge functions, linear forms) is done when it becomes active, in the row loop.
+    // Of which the y-bucketing, and the bounds (projection, candidate pixels) unless the caller gave them
+    // (thread CPU time); the rest of a face's set-up (edge functions, linear forms) is done when it becomes
+    // active, in the row loop.
     double setupCpuSeconds = 0;
 };
 

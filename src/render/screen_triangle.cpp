@@ -36,10 +36,7 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
         const double rowBound = e.boundA + e.boundC * py;
         auto inside = [&](int i) {
             const double px = i + 0.5;
-            const double value = row + e.b * px, bound = rowBound + e.boundB * px;
-            if (value > bound) return true;
-            if (value < -bound) return false;
-            return exactInsideEdge(k, px, py);
+            return insideEdge(k, row + e.b * px, rowBound + e.boundB * px, px, py);
         };
         // Fast path: b's sign is certain, so the inside half-line is known (right of x_e iff b > 0), and the
         // boundary column is the one next to x_e unless the filtered exact test at it says otherwise.

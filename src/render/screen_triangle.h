@@ -58,7 +58,10 @@ struct ScreenTriangle {
     // Perturbed sign of edge k at (px, py) is positive: the double value when its bound decides, else exact.
     bool insideEdge(int k, double value, double px, double py) const {
         const EdgeFunction &e = edge[k];
-        const double bound = e.boundA + e.boundB * (px < 0 ? -px : px) + e.boundC * (py < 0 ? -py : py);
+        return insideEdge(k, value, e.boundA + e.boundB * (px < 0 ? -px : px) + e.boundC * (py < 0 ? -py : py), px, py);
+    }
+    // The same with the value's rounding bound already at hand (|value - exact| <= bound).
+    bool insideEdge(int k, double value, double bound, double px, double py) const {
         if (value > bound) return true;
         if (value < -bound) return false;
         return exactInsideEdge(k, px, py);
