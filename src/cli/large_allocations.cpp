@@ -2,9 +2,9 @@
 // [new.delete]): allocations of 2 MiB and more are 2 MiB-aligned and advised for transparent huge pages.
 //
 // Why: on the virtual machines this renderer is developed and measured on, the first touch of fresh 4 KiB
-// pages costs 4 to 8 ms per MB (0.12 to 0.28 GB/s: a fault and zeroing per page), of transparent huge pages
-// 0.06 to 0.2 ms per MB (tools/bench_first_touch): a frame spent about as long in page faults of the mesh, the
-// face table and the render triangles as in rendering them (docs/performance.md, "Fresh pages"). The kernel
+// pages costs about 3.8 ms per MB (a fault and zeroing per page), of transparent huge pages 0.06 to 0.12 ms per
+// MB (tools/bench_first_touch): reading, preparing and estimating a frame were mostly page faults of the mesh,
+// the face table and the render triangles (docs/performance.md, "Fresh pages"). The kernel
 // only gives huge pages to memory advised for them (the usual `madvise` mode of
 // /sys/kernel/mm/transparent_hugepage/enabled), and malloc's large chunks are not. The advice is only a
 // hint: where huge pages are unavailable or disabled the memory is ordinary, and nothing else changes.
