@@ -253,7 +253,7 @@ TETSCAN_PROP(ExactExpansion, SignOfSumsOfProductsIsExact, 2000) {
 }
 
 // The candidate pixels of a face wholly in front hold every pixel centre its exact rule covers, though they
-// are widened only by the projection's rounding bound (TriangleSetup::projectionRounding), not by a pixel.
+// are widened only by the projection's rounding bound (TriangleSetup::projectVertex), not by a pixel.
 // Vertices are put within rounding of pixel-centre rays (or of pixel edges and corners), where the computed
 // projection lands a few ulps either side of the centre and the exact coverage is a coin flip; cameras range
 // from a narrow field of view (1e-4 degrees: the projection's rounding is largest relative to a pixel) to

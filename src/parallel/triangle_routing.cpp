@@ -34,7 +34,7 @@ bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int widt
     if (!setup.bounds(tri, st)) return false;
     // The renderer's own candidate pixels (coverage is exact inside them and empty outside), so a rank
     // holds every face that can cover a centre of its region; they include a margin for the projection's
-    // rounding (TriangleSetup::projectionRounding, or one pixel for a face cut by the near plane).
+    // rounding (TriangleSetup::projectVertex, or one pixel for a face cut by the near plane).
     FaceBoxes b;
     b.route = {st.colBegin, st.rowBegin, st.colEnd - 1, st.rowEnd - 1};
     if (b.route.x0 > b.route.x1 || b.route.y0 > b.route.y1) return false;

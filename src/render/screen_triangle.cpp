@@ -134,7 +134,7 @@ bool candidatePixels(double lo, double hi, int n, int &begin, int &end) {
 // Unit roundoff of double.
 constexpr double kUnitRoundoff = 0x1p-53;
 // project()'s rounding, in units of kUnitRoundoff times its inputs' magnitudes (derivation at
-// TriangleSetup::projectionRounding): 6 for the dot products with the rounded offset, a few for the camera
+// TriangleSetup::projectVertex): 6 for the dot products with the rounded offset, a few for the camera
 // basis being orthonormal only to rounding (the rays are defined on it), doubled for safety.
 constexpr double kProjectionRoundingUnits = 16;
 // The first-order bound holds while the relative error of the depth stays this small; beyond (a vertex
@@ -143,27 +143,39 @@ constexpr double kFirstOrderLimit = 1e-3;
 
 } // namespace
 
-bool TriangleSetup::projectionRounding(Vec3 p, double px, double py, double &marginX, double &marginY) const {
-    // project(): q = p - eye, U = (q . right) / hw, V = (q . up) / hh, divided by Z = q . forward in perspective,
-    // px = (U + 1) W / 2. With Q = |q|_1, each dot product is within 6 u Q of its exact value (u = 2^-53:
+bool TriangleSetup::projectVertex(Vec3 p, double z, double &px, double &py, double &marginX, double &marginY) const {
+    // project(p) and the bound on its rounding: q = p - eye, U = (q . right) / hw, V = (q . up) / hh, divided
+    // by Z = q . forward in perspective, px = (U + 1) W / 2. With Q = |q|_1, each dot product is within 6 u Q
+    // of its exact value (u = 2^-53:
     // one rounding of q, three products and two sums). In orthographic, |dU| <= 6 u Q / hw + u |U|; in
     // perspective a quotient by Z adds |U| 6 u Q / |Z| to first order, so |dU| <= 6 u (Q / |Z|) (1 / hw + |U|)
     // + u |U| while 6 u Q / |Z| is small. The rays of the coverage rule are defined on forward, right * hw and
     // up * hh as doubles, a basis orthonormal to a few u: the exact (U, V) of the ray through p differ from
     // the formulas by terms of the same form. Then |dpx| <= (W / 2) |dU| + 2 u (|px| + W) for the last steps.
+    // The projection is project()'s term for term (the same roundings, so the same bits), its offset q and
+    // depth z = q . forward shared with the bound: z is rays_.depth(p), the same dot product of the same
+    // doubles (PixelRays keeps the camera's eye and forward).
     const Camera &cam = camera_;
     const Vec3 q = p - cam.eye();
+    double u = dot(q, cam.right()) / cam.halfWidth();
+    double v = dot(q, cam.up()) / cam.halfHeight();
+    if (!cam.orthographic()) {
+        u /= z;
+        v /= z;
+    }
+    px = (u + 1.0) * 0.5 * cam.width();
+    py = (1.0 - v) * 0.5 * cam.height();
     const double Q = std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z);
     const double k = kProjectionRoundingUnits * kUnitRoundoff;
     const double U = std::fabs(2 * px / cam.width() - 1), V = std::fabs(1 - 2 * py / cam.height());
-    double scale = Q; // Q, or Q / |Z| in perspective
+    double scale = Q;
     if (!cam.orthographic()) {
-        const double z = std::fabs(dot(q, cam.forward()));
-        if (!(k * Q <= kFirstOrderLimit * z)) return false;
-        scale = Q / z;
+        const double zAbs = std::fabs(z);
+        if (!(k * Q <= kFirstOrderLimit * zAbs)) return false;
+        scale = Q / zAbs;
     }
-    marginX = 0.5 * cam.width() * k * (scale * (1 / cam.halfWidth() + U) + U + 1) + 2 * k * (std::fabs(px) + cam.width());
-    marginY = 0.5 * cam.height() * k * (scale * (1 / cam.halfHeight() + V) + V + 1) + 2 * k * (std::fabs(py) + cam.height());
+    marginX = 0.5 * cam.width() * k * (scale * (inverseHalfWidth_ + U) + U + 1) + 2 * k * (std::fabs(px) + cam.width());
+    marginY = 0.5 * cam.height() * k * (scale * (inverseHalfHeight_ + V) + V + 1) + 2 * k * (std::fabs(py) + cam.height());
     return std::isfinite(marginX) && std::isfinite(marginY);
 }
 
@@ -185,18 +197,23 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const 
     st.xMin = st.yMin = INFINITY;
     st.xMax = st.yMax = -INFINITY;
     // The candidates must hold every pixel centre in the exact projection. A face wholly in front is the
-    // convex hull of its vertices' projections, each within projectionRounding of the computed one; a clipped
+    // convex hull of its vertices' projections, each within projectVertex's bound of the computed one; a clipped
     // face (its clip points interpolated in double), or a vertex beyond the first-order bound, keeps a full
     // pixel of margin.
     double marginX = 0, marginY = 0;
     bool tight = inFront == 3;
-    auto extend = [&](Vec3 q, bool vertex) {
-        double px, py;
-        project(q, px, py);
+    // A vertex of a face wholly in front (depth z) gets its margin with its projection; any other point only
+    // the projection.
+    auto extend = [&](Vec3 q, bool vertex, double z) {
+        double px, py, mx, my;
+        bool rounded = false;
+        if (tight && vertex)
+            rounded = projectVertex(q, z, px, py, mx, my);
+        else
+            project(q, px, py);
         st.xMin = std::min(st.xMin, px), st.xMax = std::max(st.xMax, px);
         st.yMin = std::min(st.yMin, py), st.yMax = std::max(st.yMax, py);
-        double mx, my;
-        if (tight && vertex && projectionRounding(q, px, py, mx, my)) {
+        if (rounded) {
             marginX = std::max(marginX, mx), marginY = std::max(marginY, my);
         } else {
             tight = false;
@@ -205,8 +222,8 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const 
     for (int k = 0; k < 3; ++k) {
         const int n = (k + 1) % 3;
         const bool kIn = z[k] >= nearDepth_, nIn = z[n] >= nearDepth_;
-        if (kIn) extend(tri.p[k], true);
-        if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])), false);
+        if (kIn) extend(tri.p[k], true, z[k]);
+        if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])), false, 0);
     }
     if (!tight) marginX = marginY = 1.0;
     if (!candidatePixels(st.yMin - marginY, st.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;

@@ -108,12 +108,16 @@ class TriangleSetup {
 
   private:
     void project(Vec3 p, double &px, double &py) const;
-    // A bound on |computed - exact| of project(p) = (px, py), in pixels; false where its first-order
-    // derivation does not apply (a vertex nearly in the eye plane, far off to the side).
-    bool projectionRounding(Vec3 p, double px, double py, double &marginX, double &marginY) const;
+    // project(p) = (px, py) and a bound on its rounding (|computed - exact|, in pixels) at once, from the
+    // vertex's depth z (rays_.depth(p), the same dot product project() takes), sharing the offset and the
+    // depth; false where the bound's first-order derivation does not apply (a vertex nearly in the eye plane,
+    // far off to the side). (px, py) are set either way.
+    bool projectVertex(Vec3 p, double z, double &px, double &py, double &marginX, double &marginY) const;
     const Camera &camera_;
     PixelRays rays_;
     double nearDepth_; // the near plane's distance in front of the eye (0 for orthographic)
+    // Divisions of projectVertex's bound by camera constants, the same expressions evaluated once.
+    double inverseHalfWidth_ = 1 / camera_.halfWidth(), inverseHalfHeight_ = 1 / camera_.halfHeight();
 };
 
 } // namespace tetscan
