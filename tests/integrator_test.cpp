@@ -558,6 +558,16 @@ TEST(FastExtinction, NodeExponentialSeriesStayWithinTheirStatedBounds) {
     }
     std::printf("[ measured ] node series: 7 terms %.3g (y <= 1/4), %.3g (y <= 1/2); 12 terms %.3g (y <= 1/2)\n",
                 worst7, worst7Deep, worst12);
+    // The thick box's exponentials (series at y/8, squared three times): full precision up to 2, the end included.
+    double worstOctaved = 0;
+    for (int i = 0; i <= 20000; ++i) {
+        const double y = i == 0 ? 2.0 : 2 * std::uniform_real_distribution<double>(0, 1)(rng);
+        if (y == 0) continue;
+        const Real exact = std::expm1(-Real(y));
+        worstOctaved = std::max(worstOctaved, double(std::fabs((expm1NegativeUpToTwo(y) - exact) / exact)));
+    }
+    std::printf("[ measured ] octaved exponential (y <= 2): %.3g\n", worstOctaved);
+    EXPECT_LE(worstOctaved, kExpm1RelativeError + 8 * std::numeric_limits<double>::epsilon());
     const double ulps = 16 * std::numeric_limits<double>::epsilon();
     EXPECT_LE(worst7, 1.94e-9 + ulps);
     EXPECT_LE(worst12, 6.5e-14 + ulps);
@@ -682,6 +692,14 @@ TEST(FastPath, DeepBoxAprioriBoundHoldsAtItsCorners) {
                                  {{3, 0.0625L}, {4, 1.0L}, {5, 2.0L}});
 }
 
+TEST(FastPath, ThickBoxAprioriBoundHoldsAtItsCorner) {
+    // The thick box: 1/2 < D <= 2, r <= 1/8; n = 6 up to nu' = 1/4. Beyond: n = 5 at the corner (why six
+    // nodes), n = 6 at nu' = 1/2 (why the slope limit) and at D = 4 (why the depth limit).
+    expectBoxCornersWithinBudget("thick box", 2.0, 1.0L / 8, {{6, 0.25L}}, {{5, 0.25L}, {6, 0.5L}});
+    const Real r = 1.0L / 8, lambda = 2 * r / (1 - r);
+    EXPECT_GT(fastPathBound(6, 4.0L, 0.25L / (1 - r), lambda) / -std::expm1(-4.0L), kAccurateRelativeError);
+}
+
 // A segment of the ramp map a(s) = s (unit distance 1) with mid-opacity am, half-change h (signed: h < 0
 // runs down the ramp) and optical depth `depth`: its length comes from the reference mean extinction.
 struct RampSegment {
@@ -742,7 +760,14 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
         // Beyond depth 1/4 the deep box takes over (n = 4 for these gentle slopes), up to depth 1/2.
         {"depth 1/4, outside", 0.3, 0.003, 0.25 * kOut, true, 4},
         {"depth 1/2, inside", 0.3, 0.003, 0.5 * kIn, true, 4},
-        {"depth 1/2, outside", 0.3, 0.003, 0.5 * kOut, false, 0},
+        // Beyond depth 1/2 the thick box (n = 6) takes over, up to depth 2 and nu' = 1/4.
+        {"depth 1/2, outside", 0.3, 0.003, 0.5 * kOut, true, 6},
+        {"depth 2, inside", 0.3, 0.003, 2 * kIn, true, 6},
+        {"depth 2, outside", 0.3, 0.003, 2 * kOut, false, 0},
+        {"thick, ratio 1/8, inside", 0.999, 0.001 / 8 * kIn, 2 * kIn, true, 6},
+        {"thick, ratio 1/8, outside", 0.999, 0.001 / 8 * kOut, 2 * kIn, false, 0},
+        {"thick box, slope 1/4, inside", 0.3, halfChangeForSlope(0.3, 0.25 * kIn), 2 * kIn, true, 6},
+        {"thick box, slope 1/4, outside", 0.3, halfChangeForSlope(0.3, 0.25 * kOut), 0.5 * kOut, false, 0},
         {"deep, ratio 1/8, inside", 0.999, 0.001 / 8 * kIn, 0.5 * kIn, true, 4},
         {"deep, ratio 1/8, outside", 0.999, 0.001 / 8 * kOut, 0.5 * kIn, false, 0},
         {"deep box, slope 1/4, inside", 0.3, halfChangeForSlope(0.3, 0.25 * kIn), 0.5 * kIn, true, 4},
@@ -751,7 +776,8 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
         {"deep box, slope 1, outside", 0.2, halfChangeForSlope(0.2, kOut), 0.5 * kIn, false, 0},
         {"dense, depth 1/4, inside", 0.9999, 1e-6, 0.25 * kIn, true, 3},
         {"dense, depth 1/4, outside", 0.9999, 1e-6, 0.25 * kOut, true, 4},
-        {"dense, depth 1/2, outside", 0.9999, 1e-6, 0.5 * kOut, false, 0},
+        {"dense, depth 1/2, outside", 0.9999, 1e-6, 0.5 * kOut, true, 6},
+        {"dense, depth 2, outside", 0.9999, 1e-6, 2 * kOut, false, 0},
         {"faint, slope 1/8, inside", 0.01, halfChangeForSlope(0.01, 0.125 * kIn), 0.25 * kIn, true, 3},
         {"faint, slope 1/8, outside", 0.01, halfChangeForSlope(0.01, 0.125 * kOut), 0.25 * kIn, true, 4},
         {"faint, slope 1, inside", 0.01, halfChangeForSlope(0.01, kIn), 0.25 * kIn, true, 4},
@@ -764,7 +790,7 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
         if (std::strncmp(c.what, "dense box", 9) == 0) {
             EXPECT_TRUE(r > 1.0 / 32 && r < 1.0 / 8) << c.what << ": r = " << r; // the intended box
         }
-        if (std::strncmp(c.what, "deep box", 8) == 0) {
+        if (std::strncmp(c.what, "deep box", 8) == 0 || std::strncmp(c.what, "thick box", 9) == 0) {
             EXPECT_LT(r, 1.0 / 8) << c.what << ": r = " << r;
         }
         for (double sign : {1.0, -1.0}) { // up and down the ramp: both directions of the field
@@ -786,18 +812,18 @@ TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
         }
     }
     // Constant opacity, varying colour: the closed form J = (1 - e^-D) / D, on both sides of depth 1/8 (its
-    // series switch), 1/4 (the series limit of e^-D - 1, the shallow boxes) and 1/2 (the deep box), both
-    // directions.
+    // series switch), 1/4 (the series limit of e^-D - 1, the shallow boxes), 1/2 (the deep box) and 2 (the
+    // thick box), both directions.
     const TransferFunction flat({{0, 0.1, 0.2, 0.9}, {1, 0.9, 0.5, 0.1}}, {{0, 0.4}, {1, 0.4}}, 1.0);
     const ReferenceTf flatRef(flat);
     AccurateIntegrator flatIntegrator(flat);
     const double g = double(-std::log1p(-Real(0.4)));
-    for (double depth : {0.125 * kIn, 0.125 * kOut, 0.25 * kIn, 0.25 * kOut, 0.5 * kIn, 0.5 * kOut})
+    for (double depth : {0.125 * kIn, 0.125 * kOut, 0.25 * kIn, 0.25 * kOut, 0.5 * kIn, 0.5 * kOut, 2 * kIn, 2 * kOut})
         for (auto [sF, sB] : {std::pair{0.2, 0.3}, std::pair{0.3, 0.2}}) {
             AccurateIntegrator::Work work;
             Rgba own;
             ASSERT_TRUE(flatIntegrator.segmentColor(sF, sB, depth / g, own, &work));
-            EXPECT_EQ(work.fastPath, depth < 0.5) << "D=" << depth;
+            EXPECT_EQ(work.fastPath, depth < 2) << "D=" << depth;
             EXPECT_EQ(work.maxOrder, 0) << "D=" << depth;
             const RefResult want = referenceSegment(flatRef, sF, sB, depth / g);
             EXPECT_LE(maxChannelError(own, want), kAccurateRelativeError * double(want.a)) << "D=" << depth;
@@ -869,6 +895,136 @@ TEST(FastPath, DenseThinSegmentsWithTheWorstColourChangeStayWithinTheBound) {
     EXPECT_GT(dense, total / 2); // most have nu' <= 2 and take the box (the rest the general path)
 }
 
+bool sameBits(const Rgba &x, const Rgba &y) { return std::memcmp(&x, &y, sizeof x) == 0; }
+
+TEST(FastPath, ThickSegmentsWithTheWorstColourChangeStayWithinTheBound) {
+    // The thick box's range and around it: depth 1/2 to 2.2, mid-opacity 0.05 to 0.99999, r up to 1/8, nu' up to
+    // about 1/2, the colour ramping from black to white across the segment alone (dc about 1, the worst case).
+    // Scalar path and block path (the four lanes of one block, both instruction sets), each against the
+    // long-double reference; the block's opacity is the scalar's bits.
+    std::mt19937_64 rng(20261225);
+    std::uniform_real_distribution<double> u(0, 1);
+    const bool avx2 = AccurateIntegrator::avx2Available();
+    int thick = 0, total = 0;
+    double worstRelative = 0, worstBlock = 0;
+    for (int i = 0; i < 400; ++i) {
+        const double am = 1 - std::exp(std::uniform_real_distribution<double>(std::log(1e-5), std::log(0.95))(rng));
+        const double depth = 0.5 + 1.7 * u(rng);
+        // |h| from r up to 1/8 or from nu' up to 1/2, whichever is smaller (so both limits are crossed).
+        const double h = std::min({0.125 * u(rng) * (1 - am), halfChangeForSlope(am, 0.5 * u(rng)), 0.9 * am}) *
+                         (u(rng) < 0.5 ? -1 : 1);
+        const RampSegment seg = rampSegment(am, h, depth);
+        const double lo = std::min(seg.sFront, seg.sBack), hi = std::max(seg.sFront, seg.sBack);
+        const TransferFunction tf({{lo - 1e-3 * (hi - lo), 0, 0, 0}, {hi + 1e-3 * (hi - lo), 1, 1, 1}},
+                                  {{0, 0.0}, {1, 1.0}}, 1.0);
+        const AccurateIntegrator accurate(tf);
+        AccurateIntegrator::Work work;
+        Rgba own;
+        ASSERT_TRUE(accurate.segmentColor(seg.sFront, seg.sBack, seg.length, own, &work));
+        const RefResult want = referenceSegment(ReferenceTf(tf), seg.sFront, seg.sBack, seg.length);
+        const double err = maxChannelError(own, want);
+        worstRelative = std::max(worstRelative, err / double(want.a));
+        ASSERT_LE(err, kAccurateRelativeError * double(want.a))
+            << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
+        if (work.fastPath) {
+            EXPECT_EQ(work.maxOrder, 6);
+            EXPECT_LE(depth, 2.0);
+            ++thick;
+        }
+        ++total;
+        // The same segment in every lane of a block (and half as long in lane 2: a shallower box's lane).
+        const RaySegment block[4] = {{seg.sFront, seg.sBack, seg.length},
+                                     {seg.sBack, seg.sFront, seg.length},
+                                     {seg.sFront, seg.sBack, 0.5 * seg.length},
+                                     {seg.sFront, seg.sBack, seg.length}};
+        Rgba lanes[4], lanesAvx2[4];
+        bool contributes[4], contributesAvx2[4];
+        accurate.blockSegmentColors(AccurateIntegrator::BlockIsa::kBaseline, block, 4, lanes, contributes);
+        if (avx2) {
+            accurate.blockSegmentColors(AccurateIntegrator::BlockIsa::kAvx2, block, 4, lanesAvx2, contributesAvx2);
+            for (int j = 0; j < 4; ++j) EXPECT_TRUE(sameBits(lanes[j], lanesAvx2[j])) << "lane " << j;
+        }
+        for (int j = 0; j < 4; ++j) {
+            ASSERT_TRUE(contributes[j]);
+            Rgba scalar;
+            ASSERT_TRUE(accurate.segmentColor(block[j].sFront, block[j].sBack, block[j].length, scalar));
+            EXPECT_EQ(std::memcmp(&lanes[j].a, &scalar.a, sizeof scalar.a), 0) << "lane " << j;
+            const RefResult laneWant = j == 0 || j == 3 ? want
+                                                        : referenceSegment(ReferenceTf(tf), block[j].sFront,
+                                                                           block[j].sBack, block[j].length);
+            const double laneErr = maxChannelError(lanes[j], laneWant);
+            worstBlock = std::max(worstBlock, laneErr / double(laneWant.a));
+            ASSERT_LE(laneErr, kAccurateRelativeError * double(laneWant.a)) << "lane " << j << " of segment " << i;
+        }
+    }
+    std::printf("[ measured ] thick box took %d of %d segments; max error %.3g (scalar), %.3g (block lanes) of "
+                "the segment opacity\n",
+                thick, total, worstRelative, worstBlock);
+    EXPECT_GT(thick, total / 2);
+    EXPECT_LT(thick, total); // some are beyond a limit (D > 2 or nu' > 1/4): the general path
+}
+
+TEST(BlockPath, ThickLanesLeaveTheOtherLanesBits) {
+    // The thick box's lanes take a pass of their own, so a block's other lanes keep the rule their own lanes
+    // choose: each shallow lane has the same bits whether its neighbour is a thick lane or a fallback (a segment
+    // across a piece boundary), and the thick lane is within the bound and computed in lanes.
+    std::mt19937_64 rng(20261226);
+    std::uniform_real_distribution<double> u(0, 1);
+    const TransferFunction tf({{0, 0.1, 0.2, 0.9}, {0.5, 0.9, 0.5, 0.1}, {1, 0.2, 0.8, 0.3}},
+                              {{0, 0.0}, {0.5, 0.4}, {1, 0.9}}, 1.0);
+    const ReferenceTf ref(tf);
+    const AccurateIntegrator accurate(tf);
+    using Isa = AccurateIntegrator::BlockIsa;
+    std::vector<Isa> isas = {Isa::kBaseline};
+    if (AccurateIntegrator::avx2Available()) isas.push_back(Isa::kAvx2);
+    int checked = 0;
+    for (int i = 0; i < 200; ++i) {
+        RaySegment withThick[4], withFallback[4];
+        const int thickLane = i % 4;
+        for (int j = 0; j < 4; ++j) {
+            const double s = 0.55 + 0.4 * u(rng);
+            // Thin and deep lanes (depth up to 1/2 in this piece: g <= 2.3, lengths up to 0.2).
+            withThick[j] = withFallback[j] = {s, s + 0.01 * (u(rng) - 0.5), 0.2 * u(rng)};
+        }
+        // The thick lane: depth 0.6 to 1.9 (opacity 0.4 + (s - 0.5) there), nu' below 0.02.
+        const double s = 0.6 + 0.3 * u(rng), g = -std::log1p(-(0.4 + (s - 0.5)));
+        withThick[thickLane] = {s, s + 0.002, (0.6 + 1.3 * u(rng)) / g};
+        withFallback[thickLane] = {0.3, 0.7, 0.1}; // across the boundary at 0.5
+        for (Isa isa : isas) {
+            Rgba a[4], b[4];
+            bool ca[4], cb[4];
+            accurate.blockSegmentColors(isa, withThick, 4, a, ca);
+            accurate.blockSegmentColors(isa, withFallback, 4, b, cb);
+            for (int j = 0; j < 4; ++j) {
+                if (j == thickLane) continue;
+                EXPECT_TRUE(sameBits(a[j], b[j])) << "block " << i << " lane " << j;
+                ++checked;
+            }
+            const RaySegment &t = withThick[thickLane];
+            AccurateIntegrator::Work work;
+            Rgba scalar;
+            ASSERT_TRUE(accurate.segmentColor(t.sFront, t.sBack, t.length, scalar, &work));
+            EXPECT_TRUE(work.fastPath && work.maxOrder == 6) << "block " << i; // the intended box
+            EXPECT_EQ(std::memcmp(&a[thickLane].a, &scalar.a, sizeof scalar.a), 0) << "block " << i;
+            const RefResult want = referenceSegment(ref, t.sFront, t.sBack, t.length);
+            ASSERT_TRUE(ca[thickLane]);
+            EXPECT_LE(maxChannelError(a[thickLane], want), kAccurateRelativeError * double(want.a)) << "block " << i;
+        }
+    }
+    // The thick lanes really are in lanes: a block of four of them is computed in lanes entirely.
+    const RaySegment four[4] = {{0.7, 0.701, 1.2}, {0.75, 0.751, 1.3}, {0.8, 0.799, 1.1}, {0.6, 0.602, 1.4}};
+    for (const RaySegment &f : four) {
+        AccurateIntegrator::Work work;
+        Rgba out;
+        ASSERT_TRUE(accurate.segmentColor(f.sFront, f.sBack, f.length, out, &work));
+        EXPECT_TRUE(work.fastPath && work.maxOrder == 6) << f.sFront; // the thick box
+    }
+    Rgba out[4];
+    bool contributes[4];
+    for (Isa isa : isas) EXPECT_EQ(accurate.blockSegmentColors(isa, four, 4, out, contributes), 4u);
+    EXPECT_GT(checked, 500);
+}
+
 TEST(FastPath, ZeroOpacityAndUnderflowLeaveThePixelUnchangedBitForBit) {
     // Zero on [0, 0.4] then a ramp: segments in the zero part, and a sliver whose depth underflows to 0.
     const TransferFunction tf({{0, 1, 1, 1}, {1, 0, 0, 0}}, {{0, 0.0}, {0.4, 0.0}, {1, 0.9}}, 1.0);
@@ -898,8 +1054,6 @@ size_t loopOfAddSegment(const SegmentIntegrator &integ, const std::vector<RaySeg
     }
     return segs.size();
 }
-
-bool sameBits(const Rgba &x, const Rgba &y) { return std::memcmp(&x, &y, sizeof x) == 0; }
 
 // A ray's segments on a map over [0, 1]: mostly thin ones (the fast path), some long ones crossing pieces,
 // constant scalars (cell data), zero lengths and opaque stretches (the fallback), in random order, so
@@ -999,11 +1153,12 @@ TEST(BlockPath, LanesAreWithinTheBoundOfTheReferenceAndGiveTheScalarOpacity) {
                     segs.push_back({u(rng), u(rng), 0.1 * u(rng)});
                     continue;
                 }
-                // Mid-opacity 0.05 to 0.99999, r up to 1/8, depth up to 1/2 (thin, dense and deep boxes).
+                // Mid-opacity 0.05 to 0.99999, r up to 1/8, depth up to 1/2 (thin, dense and deep boxes), a
+                // quarter up to 2.5 (the thick box, and beyond it).
                 const double am =
                     1 - std::exp(std::uniform_real_distribution<double>(std::log(1e-5), std::log(0.95))(rng));
                 const double h = std::min(0.125 * u(rng) * (1 - am), 0.9 * am) * (u(rng) < 0.5 ? -1 : 1);
-                const RampSegment r = rampSegment(am, h, 0.5 * u(rng));
+                const RampSegment r = rampSegment(am, h, (u(rng) < 0.25 ? 2.5 : 0.5) * u(rng));
                 segs.push_back({r.sFront, r.sBack, r.length});
             }
         }
@@ -1275,7 +1430,7 @@ TEST(FastExtinction, LaneVersionsHaveTheScalarBits) {
         const DoubleLanes lanes = g.lanes(a);
         const DoubleLanes y = a * 0.5; // depths in [0, 1/2]
         const DoubleLanes e7 = expm1NegativeTaylor<7>(y), e12 = expm1NegativeTaylor<12>(y);
-        const DoubleLanes half = expm1NegativeUpToHalf(y);
+        const DoubleLanes half = expm1NegativeUpToHalf(y), octaved = expm1NegativeUpToTwo(4 * y);
         for (int j = 0; j < 4; ++j) {
             const double scalar = g(a[j]), lane = lanes[j];
             ASSERT_EQ(std::memcmp(&scalar, &lane, sizeof lane), 0) << "a = " << a[j];
@@ -1285,6 +1440,8 @@ TEST(FastExtinction, LaneVersionsHaveTheScalarBits) {
             ASSERT_EQ(std::memcmp(&s7, &l7, sizeof l7), 0) << "y = " << y[j];
             ASSERT_EQ(std::memcmp(&s12, &l12, sizeof l12), 0) << "y = " << y[j];
             ASSERT_EQ(std::memcmp(&sHalf, &lHalf, sizeof lHalf), 0) << "y = " << y[j];
+            const double sOctaved = expm1NegativeUpToTwo(4 * y[j]), lOctaved = octaved[j];
+            ASSERT_EQ(std::memcmp(&sOctaved, &lOctaved, sizeof lOctaved), 0) << "y = " << 4 * y[j];
         }
     }
 }

@@ -54,6 +54,9 @@ namespace tetscan {
 // The opacity, the depth excess series and the segment's own e^-D - 1 are picked per lane as in
 // singlePieceFast, in the same order, so A is the scalar path's bits (and termination stops at the same
 // segment as a loop of addSegment); only C moves, where the block's rule differs from the scalar's.
+// The thick box (1/2 < D <= 2, r <= 1/8, nu' <= 1/4: n = 6, 8-term node depths, octaved exponentials; its one
+// rule is proven at its corner, 8.0e-9 A) is not part of that choice: its lanes take a second pass of their own,
+// selected into them, so a block's other lanes get exactly the configuration and bits they had without it.
 // Determinism: the blocks are the list's segments 0-3, 4-7, ...; the lanes' arithmetic is the same IEEE
 // operations in AVX2 and in SSE2 halves (no FMA: the target adds "avx2" only), so the bits depend on the
 // segment list alone (not on the segment alone: the block's rule depends on its neighbours).
@@ -275,13 +278,44 @@ struct AccurateIntegrator::BlockKernel {
             inPiece & (r <= kDenseMaxRatio) & (depth <= kDeepMaxDepth) & (slope <= limit * meanG);
         const LaneBits contributes = depth > 0;
         const LaneBits lanes = fits & contributes; // never a padding lane: its length 0 fails `candidate`
+        // The thick box (D up to 2; its depth is positive): a second pass with its own rule, below.
+        const LaneBits thick = inPiece & (r <= kDenseMaxRatio) & (depth > kDeepMaxDepth) &
+                               (depth <= kThickMaxDepth) & (slope <= kThickSlope6 * meanG);
         const unsigned valid = (1u << n) - 1;
-        out.inLanes = laneMask<kAvx2>(lanes);
+        const unsigned shallowMask = laneMask<kAvx2>(lanes), thickMask = laneMask<kAvx2>(thick);
+        out.inLanes = shallowMask | thickMask;
         out.nothing = (laneMask<kAvx2>(fits & ~contributes) | ~valid) & kAllLanes;
-        if (out.inLanes == 0) return;
-        // The block's configuration (see above), from the lanes computed here: any deep lane; else any dense
-        // lane (then n = 5 if one has nu' > 1/2); else the highest thin rule a lane needs.
-        const GaussRule *const *rules = self.fastRules_.rules; // n = 3, 4, 5
+        const GaussRule *const *rules = self.fastRules_.rules; // n = 3, 4, 5, 6
+        auto channel = [&](int c, Lanes absorbed, Lanes weight) __attribute__((always_inline)) {
+            const Lanes cFront = rgb0[c] + rgbSlope[c] * dsF, cBack = rgb0[c] + rgbSlope[c] * dsB;
+            return cFront * absorbed + (cBack - cFront) * weight;
+        };
+        if (shallowMask != 0) shallowColors<kAvx2>(rules, lanes, dense, deep, slope, meanG, depth, beta, g0, rho,
+                                                    channel, out);
+        if (thickMask != 0) {
+            // The thick box's configuration for its lanes alone (n = 6, 8-term node depths, octaved
+            // exponentials), so the lanes of the other boxes keep the rule of their own block as before.
+            const Lanes absorbed = -expm1NegativeUpToTwo(depth);
+            const Lanes weight = 0.5 * deficit<3, false, 8, kExpUpToTwo>(*rules[3], beta, g0, rho) + absorbed;
+            const Lanes tr = channel(0, absorbed, weight), tg = channel(1, absorbed, weight),
+                        tb = channel(2, absorbed, weight);
+            if (shallowMask == 0) {
+                out.r = tr, out.g = tg, out.b = tb, out.a = absorbed;
+            } else {
+                out.r = thick ? tr : out.r, out.g = thick ? tg : out.g, out.b = thick ? tb : out.b;
+                out.a = thick ? absorbed : out.a;
+            }
+        }
+    }
+
+    // The lanes of the shallow boxes (thin, dense, deep) with the block's configuration (see above), chosen from
+    // those lanes: any deep lane; else any dense lane (then n = 5 if one has nu' > 1/2); else the highest thin
+    // rule a lane needs.
+    template <bool kAvx2, typename Channel>
+    [[gnu::always_inline]] static inline void shallowColors(const GaussRule *const *rules, LaneBits lanes,
+                                                            LaneBits dense, LaneBits deep, Lanes slope, Lanes meanG,
+                                                            Lanes depth, Lanes beta, Lanes g0, Lanes rho,
+                                                            Channel &channel, Block &out) {
         Lanes absorbed, sum;
         if (laneMask<kAvx2>(lanes & deep) != 0) { // the deep box's configuration, n = 5
             absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
@@ -301,13 +335,9 @@ struct AccurateIntegrator::BlockKernel {
             }
         }
         const Lanes weight = 0.5 * sum + absorbed; // J - e^-D
-        auto channel = [&](int c) __attribute__((always_inline)) {
-            const Lanes cFront = rgb0[c] + rgbSlope[c] * dsF, cBack = rgb0[c] + rgbSlope[c] * dsB;
-            return cFront * absorbed + (cBack - cFront) * weight;
-        };
-        out.r = channel(0);
-        out.g = channel(1);
-        out.b = channel(2);
+        out.r = channel(0, absorbed, weight);
+        out.g = channel(1, absorbed, weight);
+        out.b = channel(2, absorbed, weight);
         out.a = absorbed;
     }
 

@@ -16,8 +16,8 @@
 //  * Closed forms need no quadrature: constant colour (C = c A), constant opacity (J known exactly).
 //  * The hot loop calls no libm in the common case: g and e^-y - 1 come from scene/fast_extinction.h
 //    (table plus series, relative errors 6e-16 and 2e-17, negligible against the 1e-7 budget).
-//  * The common case itself (one piece, depth <= 1/2, r <= 1/8: 99.8% of bench_integrators' thin
-//    segments) skips the order search: a fixed 3-, 4- or 5-point rule chosen by the depth, r and the
+//  * The common case itself (one piece, depth <= 2, r <= 1/8: 99.8% of bench_integrators' thin
+//    segments) skips the order search: a fixed 3-, 4-, 5- or 6-point rule chosen by the depth, r and the
 //    relative slope of tau, each proven within the bound for its whole box (docs/integrators.md,
 //    "Single-piece fast path").
 //  * addSegments (the renderer's call; src/scene/accurate_block_kernel.cpp) runs that fast path four segments
@@ -235,7 +235,7 @@ template <int kTerms> double transmittanceDeficit(const GaussRule &rule, double 
     return sum;
 }
 
-static_assert(kOrders[1] == 3 && kOrders[2] == 4 && kOrders[3] == 5, "fast-path rules");
+static_assert(kOrders[1] == 3 && kOrders[2] == 4 && kOrders[3] == 5 && kOrders[4] == 6, "fast-path rules");
 
 // fastTransmittanceDeficit for one segment, left to GCC's inlining heuristics: the shared template is
 // always inlined (the lanes need it), which in the seven call sites of singlePieceFast doubled the code of
@@ -347,8 +347,8 @@ struct AccurateIntegrator::PieceState {
 };
 
 const AccurateIntegrator::FastRules &AccurateIntegrator::fastRulesInstance() {
-    static const FastRules fast = {
-        {&quadratureTables().rules[1], &quadratureTables().rules[2], &quadratureTables().rules[3]}};
+    static const FastRules fast = {{&quadratureTables().rules[1], &quadratureTables().rules[2],
+                                    &quadratureTables().rules[3], &quadratureTables().rules[4]}};
     return fast;
 }
 
@@ -483,10 +483,11 @@ template <bool kTrackWork>
     const double meanG = g0 + (dense ? meanExtinctionExcess(r) : meanExtinctionExcessShort(r));
     const double beta = 0.5 * length * invUnitDistance_;
     const double depth = 2 * beta * meanG;
-    if (!(depth <= kDeepMaxDepth)) return false;
-    const bool deep = depth > kFastMaxDepth;
+    if (!(depth <= kThickMaxDepth)) return false;
+    const bool thick = depth > kDeepMaxDepth, deep = depth > kFastMaxDepth;
     const double slope = 2 * r; // nu' Gm
-    const int rule = deep    ? (slope <= kDeepSlope4 * meanG ? 1 : slope <= kDeepSlope5 * meanG ? 2 : -1)
+    const int rule = thick   ? (slope <= kThickSlope6 * meanG ? 3 : -1)
+                     : deep  ? (slope <= kDeepSlope4 * meanG ? 1 : slope <= kDeepSlope5 * meanG ? 2 : -1)
                      : dense ? (slope <= kDenseSlope4 * meanG ? 1 : slope <= kDenseSlope5 * meanG ? 2 : -1)
                              : (slope <= kFastSlope3 * meanG   ? 0
                                 : slope <= kFastSlope4 * meanG ? 1
@@ -495,7 +496,9 @@ template <bool kTrackWork>
     if (rule < 0) return false;
     contributes = depth > 0;
     if (!contributes) return true; // a faint sliver whose depth underflows
-    const double absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
+    const double absorbed = thick  ? -expm1NegativeUpToTwo(depth)
+                            : deep ? -expm1NegativeUpToHalf(depth)
+                                   : -expm1NegativeTaylor<12>(depth);
     double cFront[3], cBack[3];
     table_.color(k, sFront, cFront);
     table_.color(k, sBack, cBack);
@@ -510,7 +513,9 @@ template <bool kTrackWork>
         } else {
             const GaussRule &nodes = *fastRules_.rules[rule];
             double sum;
-            if (deep) { // node depths up to 1/2: 12-term exponentials; 8-term depth series (r <= 1/8)
+            if (thick) { // node depths up to 2: the octaved exponentials; 8-term depth series (r <= 1/8)
+                sum = scalarTransmittanceDeficit<3, false, 8, kExpUpToTwo>(nodes, beta, g0, rho);
+            } else if (deep) { // node depths up to 1/2: 12-term exponentials; 8-term depth series (r <= 1/8)
                 sum = rule == 1 ? scalarTransmittanceDeficit<2, false, 8, 12>(nodes, beta, g0, rho)
                                 : scalarTransmittanceDeficit<2, true, 8, 12>(nodes, beta, g0, rho);
             } else if (dense) {

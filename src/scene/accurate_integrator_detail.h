@@ -71,7 +71,18 @@ constexpr double kDenseSlope4 = 0.5, kDenseSlope5 = 2.0;
 // the series at D/2, squared (expm1NegativeUpToHalf: full precision, no libm).
 constexpr double kDeepMaxDepth = 0.5;
 constexpr double kDeepSlope4 = 0.25, kDeepSlope5 = 1.0;
+// The thick box (docs/integrators.md, "Thick box"): kDeepMaxDepth < D <= kThickMaxDepth, r <= kDenseMaxRatio,
+// nu' <= kThickSlope6, one rule, n = 6 (the moderately opaque segments of long cells: 3% of Blunt Fin's seen
+// from the side, which had gone through the general path's order search). The bound at its corner (D = 2,
+// r = 1/8, nu' = 1/4) is 8.0e-9 A (n = 5 there: 6.7e-7 A, n = 6 at nu' = 1/2: 2.3e-7 A, both over the
+// budget). Node depths take 8 terms (tail at most 1.1e-9 D <= 2.6e-9 A, as in the deep box), node and own
+// exponentials expm1NegativeUpToTwo (relative 2e-17 plus rounding): total below 1.1e-8 A.
+constexpr double kThickMaxDepth = 2.0;
+constexpr double kThickSlope6 = 0.25;
+// fastTransmittanceDeficit's kExpTerms for the thick box: not a count of terms but expm1NegativeUpToTwo.
+constexpr int kExpUpToTwo = 0;
 static_assert(kFastMaxDepth <= kExpm1SeriesLimit, "every exponential of the two shallow boxes is a series");
+static_assert(kThickMaxDepth <= kExpm1OctavedLimit, "the thick box's exponentials are the octaved series");
 static_assert(kDeepMaxDepth <= kExpm1HalvedLimit, "the deep box's own exponential is the halved series");
 
 // The node exponentials e^-y - 1 of the two shallow boxes (0 <= y <= kFastMaxDepth = 1/4) take 7 terms of
@@ -89,14 +100,18 @@ static_assert(kDeepMaxDepth <= kExpm1HalvedLimit, "the deep box's own exponentia
 // 1.1e-9 at r = 1/32 with 5 terms, 1.1e-9 at r = 1/8 with 8 terms; at most 1.3e-9 A of colour either way.
 // The number of node pairs and the centre node are template parameters so that the rules (n = 3: one
 // pair and the centre; 4: two pairs; 5: two pairs and the centre) compile to straight code.
-// kExpTerms: 7 for node depths up to 1/4 (the bound above), 12 for the deep box (depths up to 1/2).
+// kExpTerms: 7 for node depths up to 1/4 (the bound above), 12 for the deep box (depths up to 1/2),
+// kExpUpToTwo for the thick box (depths up to 2).
 // T is a double (the scalar fast path) or a GCC vector of doubles (the block path): one expression,
 // so a lane has the scalar bits for the same configuration.
 template <int kPairs, bool kCenter, int kTerms, int kExpTerms, typename T>
 [[gnu::always_inline]] inline T fastTransmittanceDeficit(const GaussRule &rule, T beta, T g0, T rho) {
     static_assert(kTerms == 5 || kTerms == 8, "the two node series of the fast path");
-    static_assert(kExpTerms == 7 || kExpTerms == 12, "the two node exponentials");
-    auto nodeExp = [](T y) __attribute__((always_inline)) { return expm1NegativeTaylor<kExpTerms>(y); };
+    static_assert(kExpTerms == 7 || kExpTerms == 12 || kExpTerms == kExpUpToTwo, "the three node exponentials");
+    auto nodeExp = [](T y) __attribute__((always_inline)) {
+        if constexpr (kExpTerms == kExpUpToTwo) return expm1NegativeUpToTwo(y);
+        else return expm1NegativeTaylor<kExpTerms>(y);
+    };
     auto evenPart = [](T z) __attribute__((always_inline)) {
         if constexpr (kTerms == 5) return 1.0 / 2 + z * (1.0 / 12 + z * (1.0 / 30));
         else return (1.0 / 2 + z * (1.0 / 12)) + (z * z) * (1.0 / 30 + z * (1.0 / 56));
@@ -108,7 +123,7 @@ template <int kPairs, bool kCenter, int kTerms, int kExpTerms, typename T>
     const T rho2 = rho * rho;
     const T front = g0 - rho * evenPart(rho2) + rho2 * oddPart(rho2); // g0 + S(-rho)
     T sum{};
-#pragma GCC unroll 2
+#pragma GCC unroll 3
     for (int i = 0; i < kPairs; ++i) {
         const double x = rule.x[i];
         const T y = rho * x, z = y * y;
@@ -121,10 +136,10 @@ template <int kPairs, bool kCenter, int kTerms, int kExpTerms, typename T>
 
 } // namespace accurate_detail
 
-// The fast path's rules (n = 3, 4, 5), held by reference so that the hot path skips the guard of the
-// function-local static.
+// The fast path's rules (n = 3, 4, 5 and the thick box's 6), held by reference so that the hot path skips the
+// guard of the function-local static.
 struct AccurateIntegrator::FastRules {
-    const accurate_detail::GaussRule *rules[3];
+    const accurate_detail::GaussRule *rules[4];
 };
 
 } // namespace tetscan

@@ -150,6 +150,18 @@ template <typename T> [[gnu::always_inline]] inline T expm1NegativeUpToHalf(T y)
     const T u = expm1NegativeTaylor<12>(0.5 * y);
     return u * (2 + u);
 }
+
+// e^-y - 1 for 0 <= y <= 8 kExpm1SeriesLimit = 2 without libm (the thick box of the accurate integrator):
+// u = e^(-y/8) - 1 by the series (relative kExpm1RelativeError, y/8 <= 1/4; y/8 is exact), then three
+// squarings u <- u (2 + u). A squaring does not grow a relative error: d ln(u (2 + u)) / d ln u =
+// (2 + 2u) / (2 + u) lies in (0, 1] for -1 < u <= 0; each adds its own rounding (a few ulps in all).
+constexpr double kExpm1OctavedLimit = 8 * kExpm1SeriesLimit;
+template <typename T> [[gnu::always_inline]] inline T expm1NegativeUpToTwo(T y) {
+    T u = expm1NegativeTaylor<12>(0.125 * y);
+    u = u * (2 + u);
+    u = u * (2 + u);
+    return u * (2 + u);
+}
 #pragma GCC diagnostic pop
 
 } // namespace tetscan
