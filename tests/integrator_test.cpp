@@ -726,6 +726,30 @@ double halfChangeForSlope(double am, double slope) {
     return lo;
 }
 
+// The map under a ramp segment that is worst for the colour: the opacity ramp a(s) = s, the colour from black
+// to white across the segment alone (dc about 1), just beyond both ends.
+TransferFunction blackToWhiteAcross(const RampSegment &seg) {
+    const double lo = std::min(seg.sFront, seg.sBack), hi = std::max(seg.sFront, seg.sBack);
+    return TransferFunction({{lo - 1e-3 * (hi - lo), 0, 0, 0}, {hi + 1e-3 * (hi - lo), 1, 1, 1}},
+                            {{0, 0.0}, {1, 1.0}}, 1.0);
+}
+
+// A segment through the scalar path (segmentColor) against the long-double reference.
+struct ScalarCheck {
+    bool integrated = false;
+    Rgba own;
+    AccurateIntegrator::Work work;
+    RefResult want;
+    double error = 0; // the largest channel error
+};
+ScalarCheck checkScalar(const AccurateIntegrator &accurate, const TransferFunction &tf, const RampSegment &seg) {
+    ScalarCheck c;
+    c.integrated = accurate.segmentColor(seg.sFront, seg.sBack, seg.length, c.own, &c.work);
+    c.want = referenceSegment(ReferenceTf(tf), seg.sFront, seg.sBack, seg.length);
+    c.error = maxChannelError(c.own, c.want);
+    return c;
+}
+
 TEST(FastPath, BothSidesOfEverySwitchAgainstTheReference) {
     // The opacity ramp a(s) = s; the colour ramps from black to white across each segment alone (its map
     // points just outside the segment), so the colour change dc is about 1, the worst the bound allows.
@@ -874,19 +898,13 @@ TEST(FastPath, DenseThinSegmentsWithTheWorstColourChangeStayWithinTheBound) {
         const double r = 1.0 / 32 + (1.0 / 8 - 1.0 / 32) * u(rng), h = r * (1 - am) * (u(rng) < 0.5 ? -1 : 1);
         if (std::fabs(h) >= am) continue; // the front or back opacity would be negative
         const RampSegment seg = rampSegment(am, h, 0.5 * u(rng)); // the dense and the deep box
-        const double lo = std::min(seg.sFront, seg.sBack), hi = std::max(seg.sFront, seg.sBack);
-        const TransferFunction tf({{lo - 1e-3 * (hi - lo), 0, 0, 0}, {hi + 1e-3 * (hi - lo), 1, 1, 1}},
-                                  {{0, 0.0}, {1, 1.0}}, 1.0);
-        const AccurateIntegrator accurate(tf);
-        AccurateIntegrator::Work work;
-        Rgba own;
-        ASSERT_TRUE(accurate.segmentColor(seg.sFront, seg.sBack, seg.length, own, &work));
-        const RefResult want = referenceSegment(ReferenceTf(tf), seg.sFront, seg.sBack, seg.length);
-        const double err = maxChannelError(own, want);
-        worstRelative = std::max(worstRelative, err / double(want.a));
-        ASSERT_LE(err, kAccurateRelativeError * double(want.a))
+        const TransferFunction tf = blackToWhiteAcross(seg);
+        const ScalarCheck c = checkScalar(AccurateIntegrator(tf), tf, seg);
+        ASSERT_TRUE(c.integrated);
+        worstRelative = std::max(worstRelative, c.error / double(c.want.a));
+        ASSERT_LE(c.error, kAccurateRelativeError * double(c.want.a))
             << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
-        dense += work.fastPath ? 1 : 0;
+        dense += c.work.fastPath ? 1 : 0;
         ++total;
     }
     std::printf("[ measured ] dense box took %d of %d segments; max error %.3g of the segment opacity\n", dense,
@@ -914,20 +932,16 @@ TEST(FastPath, ThickSegmentsWithTheWorstColourChangeStayWithinTheBound) {
         const double h = std::min({0.125 * u(rng) * (1 - am), halfChangeForSlope(am, 0.5 * u(rng)), 0.9 * am}) *
                          (u(rng) < 0.5 ? -1 : 1);
         const RampSegment seg = rampSegment(am, h, depth);
-        const double lo = std::min(seg.sFront, seg.sBack), hi = std::max(seg.sFront, seg.sBack);
-        const TransferFunction tf({{lo - 1e-3 * (hi - lo), 0, 0, 0}, {hi + 1e-3 * (hi - lo), 1, 1, 1}},
-                                  {{0, 0.0}, {1, 1.0}}, 1.0);
+        const TransferFunction tf = blackToWhiteAcross(seg);
         const AccurateIntegrator accurate(tf);
-        AccurateIntegrator::Work work;
-        Rgba own;
-        ASSERT_TRUE(accurate.segmentColor(seg.sFront, seg.sBack, seg.length, own, &work));
-        const RefResult want = referenceSegment(ReferenceTf(tf), seg.sFront, seg.sBack, seg.length);
-        const double err = maxChannelError(own, want);
-        worstRelative = std::max(worstRelative, err / double(want.a));
-        ASSERT_LE(err, kAccurateRelativeError * double(want.a))
+        const ScalarCheck c = checkScalar(accurate, tf, seg);
+        ASSERT_TRUE(c.integrated);
+        const RefResult &want = c.want;
+        worstRelative = std::max(worstRelative, c.error / double(want.a));
+        ASSERT_LE(c.error, kAccurateRelativeError * double(want.a))
             << seg.sFront << " -> " << seg.sBack << " L=" << seg.length;
-        if (work.fastPath) {
-            EXPECT_EQ(work.maxOrder, 6);
+        if (c.work.fastPath) {
+            EXPECT_EQ(c.work.maxOrder, 6);
             EXPECT_LE(depth, 2.0);
             ++thick;
         }
