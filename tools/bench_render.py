@@ -79,6 +79,12 @@ def main():
     args = ap.parse_args()
 
     use_vtk = not args.no_vtk and vtk_available() and args.mesh.endswith(".vtk")
+    if not args.no_vtk and not use_vtk:
+        # Say why the comparison is missing: a JSON without it is easy to mistake for a complete run.
+        why = ("the mesh is not a legacy .vtk file" if not args.mesh.endswith(".vtk") else
+               f"xvfb-run or the vtk module for {sys.executable} is missing (python3-vtk9 and xvfb are for "
+               "/usr/bin/python3; tools/setup installs them)")
+        print(f"bench_render: not comparing with VTK: {why}", file=sys.stderr)
     tmp = tempfile.mkdtemp(prefix="tetscan-bench-")
     results = []
     thread_counts = [int(t) for t in args.threads.split(",")]
