@@ -11,6 +11,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <limits>
@@ -62,12 +63,50 @@ struct RayScratch {
     std::vector<unsigned> primitives;
     std::vector<Index> tets;
     std::vector<OracleSegment> segments;
+    std::vector<Index> examined, frontier; // the neighbour walk (trace)
 };
+
+// No tetrahedron on that side of a face (the mesh boundary).
+constexpr Index kNoNeighbour = std::numeric_limits<Index>::max();
+
+// The tetrahedron across each face of each tetrahedron (4 t + k: the face opposite vertex k), or
+// kNoNeighbour: the oracle's own adjacency, from sorting the faces' vertex triples (independent of the
+// renderer's face table). A face shared by more than two tetrahedra (an invalid mesh) links none of them.
+std::vector<Index> faceNeighbours(const TetMesh &mesh) {
+    struct Occurrence {
+        std::array<Index, 3> key;
+        size_t slot; // 4 t + k
+    };
+    std::vector<Occurrence> faces;
+    faces.reserve(4 * mesh.tetCount());
+    for (size_t t = 0; t < mesh.tetCount(); ++t)
+        for (int k = 0; k < 4; ++k) {
+            std::array<Index, 3> key;
+            for (int c = 0, n = 0; c < 4; ++c)
+                if (c != k) key[size_t(n++)] = mesh.tets[t][size_t(c)];
+            std::sort(key.begin(), key.end());
+            faces.push_back({key, 4 * t + size_t(k)});
+        }
+    std::sort(faces.begin(), faces.end(), [](const Occurrence &a, const Occurrence &b) {
+        return a.key != b.key ? a.key < b.key : a.slot < b.slot;
+    });
+    std::vector<Index> neighbour(faces.size(), kNoNeighbour);
+    for (size_t a = 0; a < faces.size();) {
+        size_t b = a + 1;
+        while (b < faces.size() && faces[b].key == faces[a].key) ++b;
+        if (b - a == 2) {
+            neighbour[faces[a].slot] = Index(faces[a + 1].slot / 4);
+            neighbour[faces[a + 1].slot] = Index(faces[a].slot / 4);
+        }
+        a = b;
+    }
+    return neighbour;
+}
 
 struct RayResult {
     OracleAccumulator acc;
     double maxOverlap = 0;
-    uint64_t hits = 0, candidates = 0, segments = 0;
+    uint64_t hits = 0, candidates = 0, recovered = 0, segments = 0;
 };
 
 } // namespace
@@ -82,6 +121,7 @@ struct OracleRenderer::Impl {
     std::string embreeError;
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    std::vector<Index> neighbours; // faceNeighbours(mesh)
 
     Impl(const TetMesh &m, const ScalarBinding &s, const TransferFunction &tf, const Camera &c)
         : mesh(m), scalar(s), camera(c), integrator(tf) {}
@@ -218,6 +258,7 @@ void OracleRenderer::Impl::buildScene() {
     if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !embreeError.empty())
         throw std::runtime_error("oracle: " +
                                  (embreeError.empty() ? std::string("Embree scene build failed") : embreeError));
+    neighbours = faceNeighbours(mesh);
     build.buildSeconds = wallSeconds() - t0;
 }
 
@@ -247,9 +288,10 @@ void OracleRenderer::Impl::trace(const Ray &ray, RayScratch &s, RayResult &r, Or
 
     s.segments.clear();
     const bool cellData = scalar.association == FieldAssociation::Cell;
-    for (Index tet : s.tets) {
+    // A candidate's chord, if any, joins the segments; whether it had one is returned.
+    auto clip = [&](Index tet) {
         const std::optional<TetChord> chord = clipRayToTet(mesh, tet, ray);
-        if (!chord) continue;
+        if (!chord) return false;
         OracleSegment seg;
         seg.tet = tet;
         seg.tEnter = chord->tEnter;
@@ -261,6 +303,30 @@ void OracleRenderer::Impl::trace(const Ray &ray, RayScratch &s, RayResult &r, Or
             seg.sExit = interpolateInTet(mesh, tet, scalar.values, ray.origin + ray.direction * seg.tExit);
         }
         s.segments.push_back(seg);
+        return true;
+    };
+    s.frontier.clear();
+    for (Index tet : s.tets)
+        if (clip(tet)) s.frontier.push_back(tet);
+    // The neighbours of every tetrahedron with a chord, until none has one that is not known yet: a ray that
+    // crosses a tetrahedron through two faces nearly parallel to it can miss its float triangles in Embree
+    // (found by the render fuzzer: a ray along the diagonal shared by a six-split cube's tetrahedra, every
+    // Embree hit of one of them lost), but it enters it from a neighbour that has a chord. The walk finds
+    // every tetrahedron connected to one that Embree found through faces the ray crosses.
+    s.examined = s.tets;
+    while (!s.frontier.empty()) {
+        const Index tet = s.frontier.back();
+        s.frontier.pop_back();
+        for (int k = 0; k < 4; ++k) {
+            const Index next = neighbours[4 * size_t(tet) + size_t(k)];
+            if (next == kNoNeighbour || std::find(s.examined.begin(), s.examined.end(), next) != s.examined.end())
+                continue;
+            s.examined.push_back(next);
+            if (clip(next)) {
+                s.frontier.push_back(next);
+                ++r.recovered;
+            }
+        }
     }
     std::sort(s.segments.begin(), s.segments.end(), [](const OracleSegment &a, const OracleSegment &b) {
         if (a.tEnter != b.tEnter) return a.tEnter < b.tEnter;
@@ -336,6 +402,7 @@ Image OracleRenderer::render(const OracleOptions &options, OracleStats *stats) c
                 ++local.rays;
                 local.embreeHits += r.hits;
                 local.candidateTets += r.candidates;
+                local.recoveredTets += r.recovered;
                 local.segments += r.segments;
                 local.pieces += r.acc.pieces;
                 local.quadratureNodes += r.acc.quadratureNodes;
@@ -347,6 +414,7 @@ Image OracleRenderer::render(const OracleOptions &options, OracleStats *stats) c
         total.rays += local.rays;
         total.embreeHits += local.embreeHits;
         total.candidateTets += local.candidateTets;
+        total.recoveredTets += local.recoveredTets;
         total.segments += local.segments;
         total.pieces += local.pieces;
         total.quadratureNodes += local.quadratureNodes;

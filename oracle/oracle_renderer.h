@@ -26,6 +26,9 @@ struct OracleStats {
     uint64_t rays = 0;
     uint64_t embreeHits = 0;      // triangle hits recorded by the filter
     uint64_t candidateTets = 0;   // distinct tetrahedra proposed by Embree, summed over rays
+    // Chords of tetrahedra that Embree did not propose, found by the walk to the neighbours of those with a
+    // chord (docs/oracle.md): rays nearly parallel to the faces they cross.
+    uint64_t recoveredTets = 0;
     uint64_t segments = 0;        // non-empty chords
     uint64_t pieces = 0;          // pieces with linear colour and opacity integrated
     uint64_t quadratureNodes = 0; // integrand evaluations of the emission quadrature

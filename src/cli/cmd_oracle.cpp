@@ -31,6 +31,7 @@ void writeStats(const OracleStats &s, int width, int height, const std::string &
                         {"rays", s.rays},
                         {"embree_hits", s.embreeHits},
                         {"candidate_tetrahedra", s.candidateTets},
+                        {"recovered_tetrahedra", s.recoveredTets},
                         {"segments", s.segments},
                         {"pieces", s.pieces},
                         {"quadrature_nodes", s.quadratureNodes},
