@@ -63,7 +63,7 @@ struct RayScratch {
     std::vector<unsigned> primitives;
     std::vector<Index> tets;
     std::vector<OracleSegment> segments;
-    std::vector<Index> examined, frontier; // the neighbour walk (trace)
+    std::vector<Index> examined, frontier; // the neighbour walk (trace): tets clipped beyond the candidates; to visit
 };
 
 // No tetrahedron on that side of a face (the mesh boundary).
@@ -313,15 +313,17 @@ void OracleRenderer::Impl::trace(const Ray &ray, RayScratch &s, RayResult &r, Or
     // (found by the render fuzzer: a ray along the diagonal shared by a six-split cube's tetrahedra, every
     // Embree hit of one of them lost), but it enters it from a neighbour that has a chord. The walk finds
     // every tetrahedron connected to one that Embree found through faces the ray crosses.
-    s.examined = s.tets;
+    // Examined so far: the candidates (s.tets, sorted) and the neighbours clipped beyond them (sorted too).
+    s.examined.clear();
     while (!s.frontier.empty()) {
         const Index tet = s.frontier.back();
         s.frontier.pop_back();
         for (int k = 0; k < 4; ++k) {
             const Index next = neighbours[4 * size_t(tet) + size_t(k)];
-            if (next == kNoNeighbour || std::find(s.examined.begin(), s.examined.end(), next) != s.examined.end())
-                continue;
-            s.examined.push_back(next);
+            if (next == kNoNeighbour || std::binary_search(s.tets.begin(), s.tets.end(), next)) continue;
+            const auto at = std::lower_bound(s.examined.begin(), s.examined.end(), next); // kept sorted
+            if (at != s.examined.end() && *at == next) continue;
+            s.examined.insert(at, next);
             if (clip(next)) {
                 s.frontier.push_back(next);
                 ++r.recovered;
