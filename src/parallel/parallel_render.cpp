@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "parallel/partition.h"
 #include "parallel/triangle_routing.h"
+#include "render/vertex_projection_cache.h"
 #include "scene/integrator.h"
 
 #include <algorithm>
@@ -100,9 +101,10 @@ double keepVisible(const TriangleSetup &setup, int width, int height, std::vecto
         std::vector<FaceBoxes> &out = w == 0 ? boxes : parts[size_t(w)];
         const size_t begin = rangeBegin(w), end = rangeBegin(w + 1);
         size_t keep = begin;
+        VertexProjectionCache cache(setup);
         for (size_t k = begin; k < end; ++k) {
             FaceBoxes b;
-            if (!screenBoxes(setup, tris[k], width, height, b)) continue;
+            if (!screenBoxes(setup, tris[k], width, height, b, &cache)) continue;
             tris[keep++] = tris[k];
             out.push_back(b);
         }

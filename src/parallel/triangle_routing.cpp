@@ -29,9 +29,10 @@ void centres(double lo, double hi, int n, int &first, int &last) {
 
 } // namespace
 
-bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes) {
+bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes,
+                 VertexProjectionCache *cache) {
     ScreenTriangle st;
-    if (!setup.bounds(tri, st)) return false;
+    if (!setup.bounds(tri, st, cache)) return false;
     // The renderer's own candidate pixels (coverage is exact inside them and empty outside), so a rank
     // holds every face that can cover a centre of its region; they include a margin for the projection's
     // rounding (TriangleSetup::projectVertex, or one pixel for a face cut by the near plane).

@@ -36,7 +36,9 @@ struct FaceBoxes {
 inline ScreenBounds boundsOf(const FaceBoxes &b) {
     return {b.orientation, b.route.y0, b.route.y1 + 1, b.route.x0, b.route.x1 + 1};
 }
-bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes);
+// `cache` (optional, made for `setup`) holds the vertices' projections for the faces that share them.
+bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes,
+                 VertexProjectionCache *cache = nullptr);
 
 inline bool boxMeets(const PixelBox &b, const Region &r) {
     return !r.empty() && b.x0 < r.x1 && b.x1 >= r.x0 && b.y0 < r.y1 && b.y1 >= r.y0;

@@ -5,6 +5,7 @@
 #include "core/huge_page_allocator.h"
 #include "core/progress.h"
 #include "core/run_on_threads.h"
+#include "render/vertex_projection_cache.h"
 
 #include <algorithm>
 #include <cmath>
@@ -300,9 +301,10 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         part.reserve(end - begin);
         ScreenTriangle st;
         ScreenBounds computed;
+        VertexProjectionCache cache(setup_);
         for (size_t i = begin; i < end; ++i) {
             if (!known) {
-                if (!setup_.bounds(triangles[i], st)) continue;
+                if (!setup_.bounds(triangles[i], st, &cache)) continue;
                 computed = boundsOf(st);
             }
             const ScreenBounds sb = known ? known(i) : computed;

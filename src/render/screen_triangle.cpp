@@ -1,7 +1,10 @@
 #include "render/screen_triangle.h"
 
+#include "render/vertex_projection_cache.h"
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tetscan {
 
@@ -179,12 +182,27 @@ bool TriangleSetup::projectVertex(Vec3 p, double z, double &px, double &py, doub
     return std::isfinite(marginX) && std::isfinite(marginY);
 }
 
-bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const {
+ProjectedVertex TriangleSetup::projectedVertex(Vec3 p) const {
+    ProjectedVertex v;
+    v.p = p;
+    v.depth = rays_.depth(p);
+    v.px = v.py = v.marginX = v.marginY = std::numeric_limits<double>::quiet_NaN();
+    if (!(v.depth >= nearDepth_)) return v; // behind the near plane: bounds() projects its clip points instead
+    // (px, py) are project()'s bits either way; the margins only where projectVertex's bound holds.
+    double mx, my;
+    if (projectVertex(p, v.depth, v.px, v.py, mx, my)) v.marginX = mx, v.marginY = my;
+    return v;
+}
+
+bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, VertexProjectionCache *cache) const {
     const Camera &cam = camera_;
+    // Copies: two vertices of a face may share a cache slot.
+    ProjectedVertex vertex[3];
+    for (int k = 0; k < 3; ++k) vertex[k] = cache ? cache->get(tri.p[k]) : projectedVertex(tri.p[k]);
     double z[3];
     int inFront = 0;
     for (int k = 0; k < 3; ++k) {
-        z[k] = rays_.depth(tri.p[k]);
+        z[k] = vertex[k].depth;
         st.depth[k] = z[k];
         inFront += z[k] >= nearDepth_ ? 1 : 0;
     }
@@ -202,28 +220,24 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st) const 
     // pixel of margin.
     double marginX = 0, marginY = 0;
     bool tight = inFront == 3;
-    // A vertex of a face wholly in front (depth z) gets its margin with its projection; any other point only
-    // the projection.
-    auto extend = [&](Vec3 q, bool vertex, double z) {
-        double px, py, mx, my;
-        bool rounded = false;
-        if (tight && vertex)
-            rounded = projectVertex(q, z, px, py, mx, my);
-        else
-            project(q, px, py);
+    auto extend = [&](double px, double py) {
         st.xMin = std::min(st.xMin, px), st.xMax = std::max(st.xMax, px);
         st.yMin = std::min(st.yMin, py), st.yMax = std::max(st.yMax, py);
-        if (rounded) {
-            marginX = std::max(marginX, mx), marginY = std::max(marginY, my);
-        } else {
-            tight = false;
-        }
     };
     for (int k = 0; k < 3; ++k) {
         const int n = (k + 1) % 3;
         const bool kIn = z[k] >= nearDepth_, nIn = z[n] >= nearDepth_;
-        if (kIn) extend(tri.p[k], true, z[k]);
-        if (kIn != nIn) extend(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])), false, 0);
+        if (kIn) {
+            const ProjectedVertex &v = vertex[k];
+            extend(v.px, v.py);
+            if (std::isnan(v.marginX)) tight = false;
+            else marginX = std::max(marginX, v.marginX), marginY = std::max(marginY, v.marginY);
+        }
+        if (kIn != nIn) {
+            double px, py;
+            project(tri.p[k] + (tri.p[n] - tri.p[k]) * ((nearDepth_ - z[k]) / (z[n] - z[k])), px, py);
+            extend(px, py);
+        }
     }
     if (!tight) marginX = marginY = 1.0;
     if (!candidatePixels(st.yMin - marginY, st.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;

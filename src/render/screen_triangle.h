@@ -84,6 +84,17 @@ inline void applyBounds(const ScreenBounds &b, ScreenTriangle &st) {
     st.rowBegin = b.rowBegin, st.rowEnd = b.rowEnd, st.colBegin = b.colBegin, st.colEnd = b.colEnd;
 }
 
+// One vertex as TriangleSetup::bounds needs it (projectedVertex), a cache line (VertexProjectionCache).
+struct ProjectedVertex {
+    Vec3 p;                  // the vertex
+    double depth;            // PixelRays::depth(p)
+    double px, py;           // its projection (TriangleSetup::project's bits); NaN behind the near plane
+    double marginX, marginY; // the bound on the projection's rounding; marginX NaN where it does not apply
+};
+static_assert(sizeof(ProjectedVertex) == 64, "one cache line");
+
+class VertexProjectionCache;
+
 // Sets faces up for one camera. The ScreenTriangle refers to the RenderTriangle and to this object, which
 // must outlive it.
 class TriangleSetup {
@@ -94,8 +105,11 @@ class TriangleSetup {
     bool setup(const RenderTriangle &tri, ScreenTriangle &out) const;
     // Only what decides whether and where the face can cover pixels (the same answer as setup): the
     // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
-    // and routing, which need no edge functions.
-    bool bounds(const RenderTriangle &tri, ScreenTriangle &out) const;
+    // and routing, which need no edge functions. With a cache (made for this object), each vertex's
+    // projection is taken from it: the same bits, computed once for the faces that share the vertex.
+    bool bounds(const RenderTriangle &tri, ScreenTriangle &out, VertexProjectionCache *cache = nullptr) const;
+    // A vertex's depth, projection and the bound on the projection's rounding, as bounds() uses them.
+    ProjectedVertex projectedVertex(Vec3 p) const;
     // The rest of setup() on a triangle that bounds() accepted: `out` must hold its ScreenBounds (orientation
     // and candidate pixels); fills the vertex depths, edge functions, linear forms and tets.
     // setup() is bounds() then this, so a renderer may bucket faces by bounds() alone and complete them
