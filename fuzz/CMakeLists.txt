@@ -14,6 +14,9 @@ foreach(lib tetscan_core tetscan_mesh tetscan_validation tetscan_scene tetscan_r
   get_target_property(type ${lib} TYPE)
   if(type STREQUAL "STATIC_LIBRARY")
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${TETSCAN_FUZZ_SANITIZERS})
+    # Whatever links an instrumented library (the fuzzers, and also the CLI, the tools and the other
+    # executables of a full `cmake --build build-fuzz`) links the sanitizer and coverage runtimes with it.
+    target_link_options(${lib} INTERFACE -fsanitize=fuzzer-no-link ${TETSCAN_FUZZ_SANITIZERS})
   endif()
 endforeach()
 
