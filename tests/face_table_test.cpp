@@ -1,4 +1,5 @@
 // Face table: sides decided combinatorially from orientation signs (src/mesh/face_table.h).
+#include "core/error.h"
 #include "mesh/face_table.h"
 #include "mesh/mesh_generators.h"
 #include "mesh/mesh_reader.h"
@@ -122,6 +123,23 @@ TEST(FaceTable, CubeSplitInFiveAndSixTets) {
         const FaceCounts counts = countFaces(m.tets);
         EXPECT_EQ(counts.faces, table.size());
         EXPECT_EQ(counts.boundaryFaces, 12u);
+    }
+}
+
+// A mesh over the 32-bit occurrence limit (17 GB of tets, so the check is tested on the count alone) is
+// refused with the count and the limit, as bad input (exit code 1), not a wrapped index.
+TEST(FaceTable, MoreTetsThanTheOccurrenceIndicesHoldAreRefused) {
+    EXPECT_EQ(kFaceTableMaxTets, 1073741823u);
+    EXPECT_NO_THROW(requireFaceTableCapacity(kFaceTableMaxTets, "big.vtu"));
+    try {
+        requireFaceTableCapacity(kFaceTableMaxTets + 1, "big.vtu");
+        FAIL() << "no error";
+    } catch (const InputError &e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("big.vtu"), std::string::npos) << what;
+        EXPECT_NE(what.find("1073741824 tetrahedra, more than the face table's limit of 1073741823"),
+                  std::string::npos)
+            << what;
     }
 }
 

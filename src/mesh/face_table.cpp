@@ -139,17 +139,19 @@ size_t FaceTable::boundaryCount() const {
     return n;
 }
 
+void requireFaceTableCapacity(size_t tetCount, const std::string &path) {
+    if (tetCount > kFaceTableMaxTets)
+        throw InputError(path, "",
+                         std::to_string(tetCount) + " tetrahedra, more than the face table's limit of " +
+                             std::to_string(kFaceTableMaxTets));
+}
+
 FaceTable buildFaceTable(const TetMesh &mesh, const std::vector<int8_t> &orientationSigns,
                          FaceTableDefects *defects) {
     const size_t nt = mesh.tetCount();
     FaceTable table;
     if (nt == 0) return table;
-    // Occurrence indices 4 t + k are 32-bit (half the memory of 64-bit ones, in the two largest arrays).
-    constexpr size_t kMaxTets = size_t(0xFFFFFFFFu) / 4;
-    if (nt > kMaxTets)
-        throw InputError(mesh.source.path, "",
-                         std::to_string(nt) + " tetrahedra, more than the face table's limit of " +
-                             std::to_string(kMaxTets));
+    requireFaceTableCapacity(nt, mesh.source.path);
 
     // Buckets by smallest face vertex. Vertex ids normally lie below vertexCount(); ids far beyond it
     // (a hand-built mesh) share buckets by their high bits, so the count array stays within

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace tetscan {
@@ -39,6 +40,12 @@ struct FaceTableDefects {
     uint64_t sameSideCount = 0;
     bool ok() const { return overSharedCount == 0 && sameSideCount == 0; }
 };
+
+// The most tetrahedra buildFaceTable takes: its occurrence indices 4 t + k are 32-bit (half the memory of
+// 64-bit ones, in its two largest arrays). 1,073,741,823.
+constexpr size_t kFaceTableMaxTets = size_t(0xFFFFFFFFu) / 4;
+// Throws InputError (naming `path`, the count and the limit) when a mesh of `tetCount` tetrahedra is over it.
+void requireFaceTableCapacity(size_t tetCount, const std::string &path);
 
 // Builds the table in O(n + largest vertex id) time for meshes without hub vertices (a counting sort of the
 // face occurrences by smallest vertex; a bucket of more than a few dozen is sorted in O(m log m)).
