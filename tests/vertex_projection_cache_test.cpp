@@ -17,6 +17,9 @@ namespace {
 using test::drawScreenCase;
 using test::drawTriangle;
 
+// A 32 x 32 perspective view down -z from z = 5, for the hand-made cases.
+const ViewSpec kView = perspectiveView({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 30);
+
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // bounds() with and without the cache: the same answer and the same fields, bit for bit.
@@ -57,11 +60,7 @@ RC_GTEST_PROP(VertexProjectionCache, BoundsAreTheSameWithAndWithoutIt, ()) {
 
 // Three vertices in one slot: each get() replaces the entry the previous one returned.
 TEST(VertexProjectionCache, VerticesOfOneFaceInOneSlot) {
-    ViewSpec view;
-    view.eye = {0, 0, 5};
-    view.target = {0, 0, 0};
-    view.up = {0, 1, 0};
-    const Camera camera(view, 32, 32);
+    const Camera camera(kView, 32, 32);
     const TriangleSetup setup(camera, 4);
     const Vec3 first{-0.5, -0.4, 0.1};
     const size_t slot = VertexProjectionCache::slotOf(first);
@@ -100,11 +99,7 @@ TEST(VertexProjectionCache, VerticesOfOneFaceInOneSlot) {
 
 // A vertex asked for twice is computed once, and the entry is projectedVertex's.
 TEST(VertexProjectionCache, RepeatsAreHits) {
-    ViewSpec view;
-    view.eye = {0, 0, 5};
-    view.target = {0, 0, 0};
-    view.up = {0, 1, 0};
-    const Camera camera(view, 32, 32);
+    const Camera camera(kView, 32, 32);
     const TriangleSetup setup(camera, 4);
     VertexProjectionCache cache(setup);
     const Vec3 p{0.25, -0.125, 0.5};
