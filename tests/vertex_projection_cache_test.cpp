@@ -116,5 +116,18 @@ TEST(VertexProjectionCache, RepeatsAreHits) {
     EXPECT_TRUE(std::isnan(behind.px));
 }
 
+// A cache belongs to the set-up that fills it: another camera's set-up refuses it rather than reading
+// projections made for the first camera.
+TEST(VertexProjectionCacheDeathTest, AnotherSetUpRefusesTheCache) {
+    const Camera camera(kView, 32, 32);
+    const TriangleSetup setup(camera, 4), other(camera, 4);
+    VertexProjectionCache cache(setup);
+    RenderTriangle tri{};
+    tri.p[0] = {-0.5, -0.4, 0.1}, tri.p[1] = {0.5, -0.4, 0.1}, tri.p[2] = {0, 0.5, 0.1};
+    ScreenTriangle st;
+    EXPECT_TRUE(setup.bounds(tri, st, &cache));
+    EXPECT_DEATH(other.bounds(tri, st, &cache), "internal check failed");
+}
+
 } // namespace
 } // namespace tetscan

@@ -1,5 +1,6 @@
 #include "render/screen_triangle.h"
 
+#include "core/check.h"
 #include "render/vertex_projection_cache.h"
 
 #include <algorithm>
@@ -196,6 +197,8 @@ ProjectedVertex TriangleSetup::projectedVertex(Vec3 p) const {
 
 bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, VertexProjectionCache *cache) const {
     const Camera &cam = camera_;
+    // A cache filled by another camera's set-up would hand out its projections.
+    TETSCAN_CHECK(cache == nullptr || &cache->setup() == this);
     // Copies: two vertices of a face may share a cache slot.
     ProjectedVertex vertex[3];
     for (int k = 0; k < 3; ++k) vertex[k] = cache ? cache->get(tri.p[k]) : projectedVertex(tri.p[k]);
