@@ -460,10 +460,16 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         // iterations ahead.
         const double v = 1.0 - (2.0 * j + 1.0) / height;
         const double py = j + 0.5;
-        geometry.clear();
-        topology.clear();
-        firsts.clear();
-        starts.clear();
+        // The span records are written in place (slot spanCount), not built on the stack and copied: the copy's
+        // narrow stores read back as wide loads stall store forwarding, per span. The arrays only grow (so
+        // nothing is initialised per row); their first spanCount entries are this row's.
+        if (geometry.size() < active.size()) {
+            geometry.resize(active.size());
+            topology.resize(active.size());
+            firsts.resize(active.size());
+            starts.resize(active.size());
+        }
+        uint32_t spanCount = 0;
         size_t keep = 0;
         for (size_t a = 0; a < active.size(); ++a) {
             if (a + kPrefetchAhead < active.size()) prefetchLines(&slots[active[a + kPrefetchAhead]]);
@@ -475,7 +481,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             active[keep++] = active[a];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
-            SpanGeometry g;
+            SpanGeometry &g = geometry[spanCount];
             g.boundRow = g.boundPerX = 0;
             for (int k = 0; k < 3; ++k) {
                 const EdgeFunction &e = st.edge[k];
@@ -489,26 +495,30 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             g.sT = st.sPerT.c + st.sPerT.cv * v, g.sTu = st.sPerT.cu;
             g.triangle = &st;
             g.last = last;
-            geometry.push_back(g);
-            SpanTopology tp;
+            SpanTopology &tp = topology[spanCount];
             tp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             tp.fromPerU = st.fromSlope.cu;
             tp.cellFrom = st.cellFrom;
             tp.cellTo = st.cellTo;
             tp.chainStep = tetHash(st.toTet) - tetHash(st.fromTet);
             tp.boundary = st.fromTet == kOutside || st.toTet == kOutside;
-            topology.push_back(tp);
-            firsts.push_back(first);
-            starts.push_back({0.0, 0.0, st.faceId, uint32_t(starts.size()), st.fromTet, st.toTet});
+            firsts[spanCount] = first;
+            Crossing &c = starts[spanCount];
+            c.t = c.s = 0.0;
+            c.faceId = st.faceId;
+            c.span = spanCount;
+            c.fromTet = st.fromTet;
+            c.toTet = st.toTet;
+            ++spanCount;
             stats.fragments += uint64_t(last - first + 1);
         }
         active.resize(keep);
-        stats.spans += geometry.size();
-        if (geometry.empty()) continue;
+        stats.spans += spanCount;
+        if (spanCount == 0) continue;
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);
-        for (const int first : firsts) ++xBucket[size_t(first - region.x0)];
+        for (uint32_t k = 0; k < spanCount; ++k) ++xBucket[size_t(firsts[k] - region.x0)];
         {
             uint32_t sum = 0;
             for (auto &c : xBucket) {
@@ -517,9 +527,9 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 sum += count;
             }
         }
-        spanOrder.resize(geometry.size());
+        spanOrder.resize(spanCount);
         fill.assign(xBucket.begin(), xBucket.end() - 1);
-        for (uint32_t k = 0; k < firsts.size(); ++k) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
+        for (uint32_t k = 0; k < spanCount; ++k) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
 
         zlist.clear();
         // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
@@ -608,14 +618,24 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             bool inside = (seenBoundaryCrossings & 1) != 0;
             const int32_t start = inside ? z[0].fromTet : kOutside;
             bool ordered = z[0].fromTet == start;
-            raySegments.clear();
+            // At most m segments (the eye's and one after each crossing but the last), written in place (as the
+            // span records above; the array only grows).
+            if (raySegments.size() < m) raySegments.resize(m);
+            RaySegment *segments = raySegments.data();
+            size_t segmentCount = 0;
+            auto addSegment = [&](double sFront, double sBack, double length) {
+                RaySegment &seg = segments[segmentCount++];
+                seg.sFront = sFront;
+                seg.sBack = sBack;
+                seg.length = length;
+            };
             if (inside) {
                 // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
                 const SpanTopology &tp = topology[z[0].span];
                 const double t0 = z[0].t;
                 const double s0 = cellData_ ? tp.cellFrom : z[0].s - t0 * (tp.fromRow + tp.fromPerU * u);
                 const double s1 = cellData_ ? tp.cellFrom : z[0].s;
-                raySegments.push_back({s0, s1, t0 * dirLength});
+                addSegment(s0, s1, t0 * dirLength);
             }
             for (size_t k = 0; k + 1 < m; ++k) {
                 const Crossing &c = z[k];
@@ -625,9 +645,9 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 const double len = std::max(z[k + 1].t - c.t, 0.0) * dirLength;
                 if (cellData_) {
                     const double cell = topology[c.span].cellTo;
-                    raySegments.push_back({cell, cell, len});
+                    addSegment(cell, cell, len);
                 } else {
-                    raySegments.push_back({c.s, z[k + 1].s, len});
+                    addSegment(c.s, z[k + 1].s, len);
                 }
             }
             if (seenChainSum + tetHash(start) != 0)
@@ -639,10 +659,10 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // first (eye-inside) segment is never stopped: acc is empty there and terminateBelow < 1.
             Rgba acc;
             const size_t integrated =
-                integrator_.addSegments(raySegments.data(), raySegments.size(), acc, terminateBelow);
-            if (integrated < raySegments.size()) {
+                integrator_.addSegments(segments, segmentCount, acc, terminateBelow);
+            if (integrated < segmentCount) {
                 ++stats.terminated;
-                stats.segmentsSkipped += raySegments.size() - integrated;
+                stats.segmentsSkipped += segmentCount - integrated;
             }
             float *out = row + size_t(i - originX) * 4;
             out[0] = float(acc.r);

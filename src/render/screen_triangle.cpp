@@ -24,6 +24,23 @@ bool ScreenTriangle::covers(double px, double py) const {
     return true;
 }
 
+namespace {
+
+// Columns are far inside this: guesses beyond it are clamped (the tests against lo and hi read them the same).
+constexpr double kGuessLimit = 2147483648.0; // 2^31
+
+// ceil(x) for rowSpan's column guesses, inline: std::ceil is a call into libm on baseline x86-64 (roundsd needs
+// SSE4.1), three per span. Exact for |x| <= 2^31 (truncation to an integer is exact there, then one step up if it
+// fell below x); beyond, and for NaN, a clamped value. A guess only chooses which columns the exact tests look
+// at first, so the span does not depend on it.
+inline double ceilGuess(double x) {
+    const double c = x >= -kGuessLimit ? (x <= kGuessLimit ? x : kGuessLimit) : -kGuessLimit; // NaN: -2^31
+    const double t = double(int64_t(c));
+    return t < c ? t + 1.0 : t;
+}
+
+} // namespace
+
 bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &last) const {
     if (orientation == 0 || j < rowBegin || j >= rowEnd) return false;
     const double py = j + 0.5;
@@ -46,7 +63,7 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
         // boundary column is the one next to x_e unless the filtered exact test at it says otherwise.
         if (std::fabs(e.b) > e.boundB) {
             // First centre at or right of x_e, by the reciprocal (a guess: the exact tests decide).
-            const double guess = std::ceil(row * negInverseB[k] - 0.5);
+            const double guess = ceilGuess(row * negInverseB[k] - 0.5);
             if (e.b > 0) {
                 // Inside for i >= the boundary column.
                 if (guess <= lo) {
@@ -83,7 +100,7 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
         // The first column whose side differs from lo's lies in (L, H]: inside(L) == inLo != inside(H).
         int L = lo, H = hi;
         auto probe = [&](int i) { (inside(i) == inLo ? L : H) = i; };
-        const double guess = std::ceil(row * negInverseB[k] - 0.5); // as above (NaN or infinite if b = 0)
+        const double guess = ceilGuess(row * negInverseB[k] - 0.5); // as above (clamped if b = 0)
         if (guess > L && guess < H) {
             const int g = int(guess);
             probe(g);
