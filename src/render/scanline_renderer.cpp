@@ -529,7 +529,11 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         }
         spanOrder.resize(spanCount);
         fill.assign(xBucket.begin(), xBucket.end() - 1);
-        for (uint32_t k = 0; k < spanCount; ++k) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
+        // Each bucket lists its spans from the last in the active list to the first: of the crossings that start
+        // together, the later ones in that list tend to lie in front (on Blunt Fin 68% to 94% of adjacent pairs
+        // are in front-to-back order this way round, by view and group size), so the sort below finds them
+        // nearly in order. Which order cannot change a pixel: the sort's (t, face id) order is strict.
+        for (uint32_t k = spanCount; k-- > 0;) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
 
         zlist.clear();
         // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
@@ -604,52 +608,72 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // sort restores the (t, face id) order, so what it starts from cannot change its result).
             Crossing *z = zlist.data() + seen;
             const size_t m = zlist.size() - seen;
-            repairTies(z, m);
             double dirLength = 1.0;
             if (!orthographic) {
                 const double du = u * camera_.halfWidth(), dv = v * camera_.halfHeight();
                 dirLength = std::sqrt(1.0 + du * du + dv * dv);
             }
+            // At most m segments (the eye's and one after each crossing but the last), written in place (as the
+            // span records above; the array only grows).
+            if (raySegments.size() < m) raySegments.resize(m);
+            RaySegment *const segments = raySegments.data();
             // Inside or outside is decided by the parity of boundary crossings, which the watertight
             // coverage rule counts exactly: the eye is inside iff the ray crosses the boundary an odd number
             // of times. The tet chain (from -> to) serves cell values and the consistency check: a consistent
             // crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) = -h(start); walked in
             // order, each crossing must leave the tet the next enters.
-            bool inside = (seenBoundaryCrossings & 1) != 0;
-            const int32_t start = inside ? z[0].fromTet : kOutside;
-            bool ordered = z[0].fromTet == start;
-            // At most m segments (the eye's and one after each crossing but the last), written in place (as the
-            // span records above; the array only grows).
-            if (raySegments.size() < m) raySegments.resize(m);
-            RaySegment *segments = raySegments.data();
-            size_t segmentCount = 0;
-            auto addSegment = [&](double sFront, double sBack, double length) {
-                RaySegment &seg = segments[segmentCount++];
-                seg.sFront = sFront;
-                seg.sBack = sBack;
-                seg.length = length;
+            struct Walk {
+                int32_t start;
+                bool ordered, tie;
+                size_t segments;
             };
-            if (inside) {
-                // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
-                const SpanTopology &tp = topology[z[0].span];
-                const double t0 = z[0].t;
-                const double s0 = cellData_ ? tp.cellFrom : z[0].s - t0 * (tp.fromRow + tp.fromPerU * u);
-                const double s1 = cellData_ ? tp.cellFrom : z[0].s;
-                addSegment(s0, s1, t0 * dirLength);
-            }
-            for (size_t k = 0; k + 1 < m; ++k) {
-                const Crossing &c = z[k];
-                ordered = ordered && c.toTet == z[k + 1].fromTet;
-                if (c.fromTet == kOutside || c.toTet == kOutside) inside = !inside; // a boundary face
-                if (!inside) continue; // a gap in a non-convex mesh contributes nothing
-                const double len = std::max(z[k + 1].t - c.t, 0.0) * dirLength;
-                if (cellData_) {
-                    const double cell = topology[c.span].cellTo;
-                    addSegment(cell, cell, len);
-                } else {
-                    addSegment(c.s, z[k + 1].s, len);
+            // One walk builds the segments and tests each pair of successive crossings for a tie: repairTies
+            // has a group to reorder exactly when some crossing's successor lies within the tie tolerance of it
+            // (the same expression as its group limit), so a pixel without one needs no separate scan, and a
+            // pixel with one is repaired and walked again. (Its state is local, so that it stays in registers.)
+            auto walk = [&]() {
+                bool inside = (seenBoundaryCrossings & 1) != 0;
+                const int32_t start = inside ? z[0].fromTet : kOutside;
+                bool ordered = z[0].fromTet == start, tie = false;
+                size_t count = 0;
+                auto add = [&](double sFront, double sBack, double length) {
+                    RaySegment &seg = segments[count++];
+                    seg.sFront = sFront;
+                    seg.sBack = sBack;
+                    seg.length = length;
+                };
+                if (inside) {
+                    // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
+                    const SpanTopology &tp = topology[z[0].span];
+                    const double t0 = z[0].t;
+                    const double s0 = cellData_ ? tp.cellFrom : z[0].s - t0 * (tp.fromRow + tp.fromPerU * u);
+                    const double s1 = cellData_ ? tp.cellFrom : z[0].s;
+                    add(s0, s1, t0 * dirLength);
                 }
+                for (size_t k = 0; k + 1 < m; ++k) {
+                    const Crossing &c = z[k], &next = z[k + 1];
+                    tie |= next.t <= c.t + kTieTolerance * (c.t + 1.0);
+                    ordered &= c.toTet == next.fromTet;
+                    inside ^= c.fromTet == kOutside || c.toTet == kOutside; // a boundary face
+                    if (!inside) continue; // a gap in a non-convex mesh contributes nothing
+                    const double len = std::max(next.t - c.t, 0.0) * dirLength;
+                    if (cellData_) {
+                        const double cell = topology[c.span].cellTo;
+                        add(cell, cell, len);
+                    } else {
+                        add(c.s, next.s, len);
+                    }
+                }
+                return Walk{start, ordered, tie, count};
+            };
+            Walk walked = walk();
+            if (walked.tie) {
+                repairTies(z, m);
+                walked = walk();
             }
+            const int32_t start = walked.start;
+            const bool ordered = walked.ordered;
+            const size_t segmentCount = walked.segments;
             if (seenChainSum + tetHash(start) != 0)
                 ++stats.brokenChains;
             else if (!ordered)
