@@ -72,8 +72,8 @@ double approximate(const Expansion<N> &e) {
 
 PixelRays::PixelRays(const Camera &camera)
     : orthographic_(camera.orthographic()), eye_(camera.eye()), forward_(camera.forward()),
-      ru_(camera.right() * camera.halfWidth()), rv_(camera.up() * camera.halfHeight()), width_(camera.width()),
-      height_(camera.height()) {}
+      ru_(camera.right() * camera.halfWidth()), rv_(camera.up() * camera.halfHeight()), absForward_(absolute(forward_)),
+      absRu_(absolute(ru_)), absRv_(absolute(rv_)), width_(camera.width()), height_(camera.height()) {}
 
 // Perspective: det[a - eye, b - eye, fw + u ru + v rv] = n . fw + u n . ru + v n . rv, n = (a - eye) x (b - eye).
 // Orthographic: det[a - o, b - a, fw] = (a - o) . m, m = (b - a) x fw, o = eye + u ru + v rv:
@@ -84,12 +84,12 @@ PixelRays::Parts PixelRays::parts(Vec3 a, Vec3 b) const {
         const Vec3 d1 = a - eye_, d2 = b - eye_;
         const Vec3 n = cross(d1, d2), np = crossPermanent(d1, d2);
         p.f = dot(n, forward_), p.r = dot(n, ru_), p.u = dot(n, rv_);
-        p.pf = dot(np, absolute(forward_)), p.pr = dot(np, absolute(ru_)), p.pu = dot(np, absolute(rv_));
+        p.pf = dot(np, absForward_), p.pr = dot(np, absRu_), p.pu = dot(np, absRv_);
     } else {
         const Vec3 q = b - a, d = a - eye_;
         const Vec3 m = cross(q, forward_), mp = crossPermanent(q, forward_);
         p.f = dot(d, m), p.r = -dot(ru_, m), p.u = -dot(rv_, m);
-        p.pf = dot(absolute(d), mp), p.pr = dot(absolute(ru_), mp), p.pu = dot(absolute(rv_), mp);
+        p.pf = dot(absolute(d), mp), p.pr = dot(absRu_, mp), p.pu = dot(absRv_, mp);
     }
     return p;
 }
@@ -148,18 +148,18 @@ double PixelRays::planeDepthInDouble(Vec3 a, Vec3 b, Vec3 c, double px, double p
     const Vec3 n = cross(e1, e2), np = crossPermanent(e1, e2);
     const double U = (2 * px - width_) / width_, V = (height_ - 2 * py) / height_;
     const Vec3 side = ru_ * U + rv_ * V;
-    const Vec3 sideAbs = absolute(ru_) * std::fabs(U) + absolute(rv_) * std::fabs(V);
+    const Vec3 sideAbs = absRu_ * std::fabs(U) + absRv_ * std::fabs(V);
     double num, den, boundNum, boundDen;
     if (!orthographic_) {
         const Vec3 w = a - eye_, d = forward_ + side;
         num = dot(n, w), den = dot(n, d);
         boundNum = kPlaneRounding * dot(np, absolute(w));
-        boundDen = kPlaneRounding * dot(np, absolute(forward_) + sideAbs);
+        boundDen = kPlaneRounding * dot(np, absForward_ + sideAbs);
     } else {
         const Vec3 w = a - (eye_ + side);
         num = dot(n, w), den = dot(n, forward_);
         boundNum = kPlaneRounding * dot(np, absolute(a) + absolute(eye_) + sideAbs);
-        boundDen = kPlaneRounding * dot(np, absolute(forward_));
+        boundDen = kPlaneRounding * dot(np, absForward_);
     }
     const double an = boundNum / std::fabs(num), ad = boundDen / std::fabs(den);
     if (!(an <= 0.5 && ad <= 0.5)) return NAN; // also NaN and zero quotients: the exact path decides

@@ -69,6 +69,7 @@ class PixelRays {
     Parts parts(Vec3 a, Vec3 b) const;
     bool orthographic_;
     Vec3 eye_, forward_, ru_, rv_;
+    Vec3 absForward_, absRu_, absRv_; // their componentwise absolute values, for the rounding bounds
     double width_, height_;
 };
 
