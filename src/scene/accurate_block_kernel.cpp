@@ -8,10 +8,12 @@
 #include "scene/fast_extinction.h"
 
 #include <algorithm>
+#include <cstddef> // offsetof
 #include <cstdint>
 #include <cstring>
 #include <emmintrin.h> // _mm_movemask_pd (SSE2, part of x86-64)
 #include <limits>
+#include <vector>
 
 // The block path's helpers that take or return 4-double vectors (Lanes, below; also the lane templates of
 // accurate_integrator_detail.h and fast_extinction.h) are all inlined into the run and colorList functions
@@ -74,9 +76,22 @@ constexpr size_t kCountedBoundaries = size_t(TransferFunctionTable::kCountedBoun
 [[gnu::always_inline]] inline Lanes absLanes(Lanes x) { // fabs: clear the sign bit
     return (Lanes)((LaneBits)x & LaneBits{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX});
 }
-// TransferFunctionTable::opacity's clamp, lane-wise (NaN stays NaN as there).
-[[gnu::always_inline]] inline Lanes clampOpacity(Lanes a) {
+// TransferFunctionTable::opacity's clamp, lane-wise (NaN stays NaN as there). AVX2: vmaxpd and vminpd, two
+// instructions instead of GCC's two compares, a blend and an and-not for the selects (it does not turn them into
+// min/max). Each returns its second source unless the first compares greater (less), unordered included:
+// max(0, a) = 0 > a ? 0 : a keeps NaN and -0 as `a < 0 ? 0 : a` does, and min(top, m) = top < m ? top : m is
+// `m > top ? top : m`; the two limits cannot both apply, so the order of the two clamps is immaterial. Inline asm
+// for laneMask's reason (below); baseline and Clang take the selects.
+template <bool kAvx2> [[gnu::always_inline]] inline Lanes clampOpacity(Lanes a) {
     const Lanes zero = broadcast(0), top = broadcast(kMaxOpacity);
+#if !defined(__clang__)
+    if constexpr (kAvx2) {
+        Lanes low, clamped;
+        asm("vmaxpd %2, %1, %0" : "=x"(low) : "x"(zero), "x"(a));
+        asm("vminpd %2, %1, %0" : "=x"(clamped) : "x"(top), "x"(low));
+        return clamped;
+    }
+#endif
     return a < zero ? zero : (a > top ? top : a);
 }
 
@@ -126,27 +141,66 @@ struct AccurateIntegrator::BlockKernel {
         }
     };
 
-    // A piece's coefficients in lanes: one piece's broadcast (`piece` its index, -1 before the first), or each
-    // lane's own (a gather, piece -1).
-    struct PieceLanes {
+    // A piece's coefficients in lanes: each lane's own (gather), or one piece's broadcast (PieceLanes).
+    struct Coefficients {
         Lanes origin, alpha0, alphaSlope, rgb0[3], rgbSlope[3];
+        // Each lane's own piece: the four 72-byte pieces transposed in registers, doubles 0-3 and 4-7 of each as a
+        // 4x4 block (two 128-bit loads per piece and four unpacks each, as loadSegments), the ninth by scalar loads
+        // (GCC's element-wise gather of the nine vectors was about 80 instructions).
+        [[gnu::always_inline]] void gather(const TransferFunctionTable &table, const std::int64_t k[kLanes]) {
+            static_assert(sizeof(TransferFunctionPiece) == 9 * sizeof(double), "a piece is nine packed doubles");
+            static_assert(offsetof(TransferFunctionPiece, alpha0) == 1 * sizeof(double) &&
+                              offsetof(TransferFunctionPiece, alphaSlope) == 2 * sizeof(double) &&
+                              offsetof(TransferFunctionPiece, rgb0) == 3 * sizeof(double) &&
+                              offsetof(TransferFunctionPiece, rgbSlope) == 6 * sizeof(double),
+                          "the transpose below reads the fields by position");
+            typedef double Pair __attribute__((vector_size(2 * sizeof(double))));
+            const TransferFunctionPiece *first = &table.piece(0);
+            auto at = [first](std::int64_t j) { return reinterpret_cast<const char *>(first + j); };
+            const char *p0 = at(k[0]), *p1 = at(k[1]), *p2 = at(k[2]), *p3 = at(k[3]);
+            // Doubles d, d + 1 of the pieces at `low` and `high`.
+            auto pairs = [](const char *low, const char *high, int d) __attribute__((always_inline)) {
+                Pair l, h;
+                std::memcpy(&l, low + d * sizeof(double), sizeof l);
+                std::memcpy(&h, high + d * sizeof(double), sizeof h);
+                return Lanes(__builtin_shufflevector(l, h, 0, 1, 2, 3));
+            };
+            // Doubles d, d + 1 of the four pieces as two vectors (written out: GCC -O2 kept a loop over d with the
+            // columns in memory).
+            auto columns = [&](int d, Lanes &column, Lanes &next) __attribute__((always_inline)) {
+                const Lanes even = pairs(p0, p2, d), odd = pairs(p1, p3, d); // lanes 0 and 2, lanes 1 and 3
+                column = __builtin_shufflevector(even, odd, 0, 4, 2, 6);
+                next = __builtin_shufflevector(even, odd, 1, 5, 3, 7);
+            };
+            columns(0, origin, alpha0);
+            columns(2, alphaSlope, rgb0[0]);
+            columns(4, rgb0[1], rgb0[2]);
+            columns(6, rgbSlope[0], rgbSlope[1]);
+            auto ninth = [](const char *q) __attribute__((always_inline)) {
+                double x;
+                std::memcpy(&x, q + 8 * sizeof(double), sizeof x);
+                return x;
+            };
+            rgbSlope[2] = Lanes{ninth(p0), ninth(p1), ninth(p2), ninth(p3)};
+        }
+    };
+    // One piece's broadcast coefficients (`piece` its index, -1 before the first), with its scalar interval
+    // [lower, upper) (boundaries k - 1 and k) for colors' test that a whole block lies in it; upper = -inf where no s
+    // passes that test (no piece yet, and the last piece, whose count also takes NaN and +inf: those blocks count).
+    struct PieceLanes : Coefficients {
+        Lanes lower = broadcast(-std::numeric_limits<double>::infinity()),
+              upper = broadcast(-std::numeric_limits<double>::infinity());
         std::int64_t piece = -1;
-        [[gnu::always_inline]] void set(const TransferFunctionPiece &p, std::int64_t k) {
+        bool recent = false; // the last block shared a piece (this one or another)
+        [[gnu::always_inline]] void set(const TransferFunctionTable &table, std::int64_t k) {
+            const TransferFunctionPiece &p = table.piece(int(k));
             origin = broadcast(p.sOrigin), alpha0 = broadcast(p.alpha0), alphaSlope = broadcast(p.alphaSlope);
             for (int c = 0; c < 3; ++c) rgb0[c] = broadcast(p.rgb0[c]), rgbSlope[c] = broadcast(p.rgbSlope[c]);
+            const std::vector<double> &ends = table.boundaries();
+            const double minusInf = -std::numeric_limits<double>::infinity();
+            lower = broadcast(k > 0 ? ends[size_t(k) - 1] : minusInf);
+            upper = broadcast(size_t(k) < ends.size() ? ends[size_t(k)] : minusInf);
             piece = k;
-        }
-        [[gnu::always_inline]] void gather(const TransferFunctionTable &table, const std::int64_t k[kLanes]) {
-            const TransferFunctionPiece *p[kLanes] = {&table.piece(int(k[0])), &table.piece(int(k[1])),
-                                                      &table.piece(int(k[2])), &table.piece(int(k[3]))};
-            origin = Lanes{p[0]->sOrigin, p[1]->sOrigin, p[2]->sOrigin, p[3]->sOrigin};
-            alpha0 = Lanes{p[0]->alpha0, p[1]->alpha0, p[2]->alpha0, p[3]->alpha0};
-            alphaSlope = Lanes{p[0]->alphaSlope, p[1]->alphaSlope, p[2]->alphaSlope, p[3]->alphaSlope};
-            for (int c = 0; c < 3; ++c) {
-                rgb0[c] = Lanes{p[0]->rgb0[c], p[1]->rgb0[c], p[2]->rgb0[c], p[3]->rgb0[c]};
-                rgbSlope[c] = Lanes{p[0]->rgbSlope[c], p[1]->rgbSlope[c], p[2]->rgbSlope[c], p[3]->rgbSlope[c]};
-            }
-            piece = -1;
         }
     };
 
@@ -210,7 +264,20 @@ struct AccurateIntegrator::BlockKernel {
         LaneBits inPiece;
         bool shared; // the four lanes lie in one piece (their fronts do; the backs are in inPiece)
         std::int64_t k[kLanes];
-        if (ctx.counted.groups > 0) {
+        // First whether all eight scalars lie in the last broadcast piece (along a ray the usual case: 95% of Blunt
+        // Fin's blocks): then every count below is that piece's index (b_(k-1) <= s < b_k gives #{i : b_i <= s} = k
+        // for sorted boundaries), so inPiece is `candidate` and the pieces are shared, without the counts.
+        // Tried only after a block that shared a piece: where pieces change from segment to segment (the benchmark's
+        // thin workload) the failing test cost about 15 instructions per block.
+        auto inLast = [&]() __attribute__((always_inline)) {
+            return laneMask<kAvx2>(~((sF < pieces.lower) | (sB < pieces.lower)) & (sF < pieces.upper) &
+                                   (sB < pieces.upper)) == kAllLanes;
+        };
+        if (pieces.recent && inLast()) {
+            inPiece = candidate;
+            shared = true;
+            k[0] = pieces.piece;
+        } else if (ctx.counted.groups > 0) {
             // pieceIndex's count, lane-wise: k = #{i : !(s < b_i)} = size + sum of the masks (s < b_i) (-1 or 0).
             // For sorted boundaries the back lies in the front's piece exactly when its count is the same
             // (colorOf's two tests; a NaN back counts differently or fails the boxes below).
@@ -245,10 +312,11 @@ struct AccurateIntegrator::BlockKernel {
         // The pieces' coefficients: when the four lanes share their piece (along a ray the common case), that
         // piece's broadcasts, kept from the previous block if it had the same one; else a gather per lane. Lanes
         // outside their piece compute on regardless (discarded).
-        PieceLanes gathered;
-        const PieceLanes *coefficients = &pieces;
+        Coefficients gathered;
+        const Coefficients *coefficients = &pieces;
+        pieces.recent = shared;
         if (shared) {
-            if (pieces.piece != k[0]) pieces.set(table.piece(int(k[0])), k[0]);
+            if (pieces.piece != k[0]) pieces.set(table, k[0]);
         } else {
             gathered.gather(table, k);
             coefficients = &gathered;
@@ -258,7 +326,8 @@ struct AccurateIntegrator::BlockKernel {
         // The fast path's arithmetic (singlePieceFast), lane-wise, in the same order: the opacities, depth
         // and A of a lane are singlePieceFast's bits (the depth excess and e^-D - 1 picked per lane as there).
         const Lanes dsF = sF - origin, dsB = sB - origin;
-        const Lanes aFront = clampOpacity(alpha0 + alphaSlope * dsF), aBack = clampOpacity(alpha0 + alphaSlope * dsB);
+        const Lanes aFront = clampOpacity<kAvx2>(alpha0 + alphaSlope * dsF),
+                    aBack = clampOpacity<kAvx2>(alpha0 + alphaSlope * dsB);
         const Lanes am = 0.5 * (aFront + aBack), h = 0.5 * (aBack - aFront), wm = 1 - am;
         const Lanes rho = h / wm, r = absLanes(rho);
         const Lanes g0 = self.extinction_.lanes(am);
@@ -278,13 +347,24 @@ struct AccurateIntegrator::BlockKernel {
             inPiece & (r <= kDenseMaxRatio) & (depth <= kDeepMaxDepth) & (slope <= limit * meanG);
         const LaneBits contributes = depth > 0;
         const LaneBits lanes = fits & contributes; // never a padding lane: its length 0 fails `candidate`
-        // The thick box (D up to 2; its depth is positive): a second pass with its own rule, below.
-        const LaneBits thick = inPiece & (r <= kDenseMaxRatio) & (depth > kDeepMaxDepth) &
-                               (depth <= kThickMaxDepth) & (slope <= kThickSlope6 * meanG);
-        const unsigned valid = (1u << n) - 1;
-        const unsigned shallowMask = laneMask<kAvx2>(lanes), thickMask = laneMask<kAvx2>(thick);
+        const unsigned shallowMask = laneMask<kAvx2>(lanes);
+        // The thick box (D up to 2; its depth is positive): a second pass with its own rule, below. A thick lane has
+        // D > kDeepMaxDepth, so it is never in `fits`: when all four lanes are shallow (the common case) there is
+        // none, and its test is skipped.
+        LaneBits thick{};
+        unsigned thickMask = 0;
+        if (shallowMask != kAllLanes) {
+            thick = inPiece & (r <= kDenseMaxRatio) & (depth > kDeepMaxDepth) & (depth <= kThickMaxDepth) &
+                    (slope <= kThickSlope6 * meanG);
+            thickMask = laneMask<kAvx2>(thick);
+        }
         out.inLanes = shallowMask | thickMask;
-        out.nothing = (laneMask<kAvx2>(fits & ~contributes) | ~valid) & kAllLanes;
+        // `nothing` is read only for lanes outside inLanes (so it stays 0 when all four are in lanes).
+        out.nothing = 0;
+        if (out.inLanes != kAllLanes) {
+            const unsigned valid = (1u << n) - 1;
+            out.nothing = (laneMask<kAvx2>(fits & ~contributes) | ~valid) & kAllLanes;
+        }
         const GaussRule *const *rules = self.fastRules_.rules; // n = 3, 4, 5, 6
         auto channel = [&](int c, Lanes absorbed, Lanes weight) __attribute__((always_inline)) {
             const Lanes cFront = rgb0[c] + rgbSlope[c] * dsF, cBack = rgb0[c] + rgbSlope[c] * dsB;
@@ -317,7 +397,13 @@ struct AccurateIntegrator::BlockKernel {
                                                             Lanes depth, Lanes beta, Lanes g0, Lanes rho,
                                                             Channel &channel, Block &out) {
         Lanes absorbed, sum;
-        if (laneMask<kAvx2>(lanes & deep) != 0) { // the deep box's configuration, n = 5
+        // The usual block first (90% of Blunt Fin's): no lane deep, dense or above the thin n = 3 slope limit, one
+        // mask instead of the four of the chain below, which then picks n = 3 as well (for a lane of `lanes`
+        // meanG >= 0, as its slope test passed, so nu' above the n = 4 limit 1 is above 1/8 too).
+        if (laneMask<kAvx2>(lanes & (deep | dense | (slope > kFastSlope3 * meanG))) == 0) {
+            absorbed = -expm1NegativeTaylor<12>(depth);
+            sum = deficit<1, true, 5, 7>(*rules[0], beta, g0, rho);
+        } else if (laneMask<kAvx2>(lanes & deep) != 0) { // the deep box's configuration, n = 5
             absorbed = deep ? -expm1NegativeUpToHalf(depth) : -expm1NegativeTaylor<12>(depth);
             sum = deficit<2, true, 8, 12>(*rules[2], beta, g0, rho);
         } else {
@@ -377,6 +463,13 @@ struct AccurateIntegrator::BlockKernel {
             acc = {pixel.rgba[0], pixel.rgba[1], pixel.rgba[2], pixel.rgba[3]};
             return composited;
         };
+        // The four-lane composition below tests termination once per block, before its last segment: with the pixel
+        // opacity a in [0, 1] and every segment's A in [0, 1] (1 - e^-D, D >= 0, in lanes and in segmentColor), a
+        // composite a + t A with t = 1 - a >= 0 never lowers a (rounding is monotonic) and leaves it at most 1 (a +
+        // fl(1 - a) <= 1 + 2^-53 rounds to 1), so t never grows and a stop before segment 1 or 2 shows at segment 3
+        // too; a NaN opacity fails every test either way. That needs a in [0, 1] on entry: otherwise (a caller's own
+        // acc) no block takes that path (~0u is no lane mask), and the lane loop tests before every segment.
+        const unsigned fourLanes = acc.a >= 0 && acc.a <= 1 ? kAllLanes : ~0u;
         size_t done = 0;
         while (done < count) {
             const Lanes t0 = pixel.transmittance();
@@ -384,18 +477,27 @@ struct AccurateIntegrator::BlockKernel {
             const size_t n = std::min<size_t>(kLanes, count - done);
             Block block;
             colors<kAvx2>(ctx, pieces, segments + done, n, block);
-            if (block.inLanes == kAllLanes) {
+            if (block.inLanes == fourLanes) {
                 // The common case (about 99% of Blunt Fin's blocks): four lanes, composited straight from the
-                // block's vectors, with the termination test before each (j = 0 was checked above).
+                // block's vectors (j = 0 was checked above, 1 and 2 by the test before 3, see fourLanes).
                 Lanes segment[kLanes];
                 transpose(block, segment);
+                const Pixel before = pixel;
                 pixel.composite(t0, segment[0]);
-#pragma GCC unroll 3
-                for (size_t j = 1; j < kLanes; ++j) {
-                    const Lanes t = pixel.transmittance();
-                    if (t[0] < terminateBelow) return finish(done + j);
-                    pixel.composite(t, segment[j]);
+#pragma GCC unroll 2
+                for (size_t j = 1; j < kLanes - 1; ++j) pixel.composite(pixel.transmittance(), segment[j]);
+                const Lanes t3 = pixel.transmittance();
+                if (t3[0] < terminateBelow) { // the ray stops inside this block: again with a test before each
+                    pixel = before;
+                    pixel.composite(t0, segment[0]);
+                    for (size_t j = 1; j < kLanes - 1; ++j) {
+                        const Lanes t = pixel.transmittance();
+                        if (t[0] < terminateBelow) return finish(done + j);
+                        pixel.composite(t, segment[j]);
+                    }
+                    return finish(done + kLanes - 1); // its test is t3's
                 }
+                pixel.composite(t3, segment[kLanes - 1]);
                 done += kLanes;
                 continue;
             }
