@@ -295,6 +295,39 @@ TEST(Integrator, ZeroLengthContributesNothing) {
     }
 }
 
+// A segment whose scalars or length are not finite (which validated meshes never produce) contributes nothing, in
+// every integrator and through the block path: the accurate integrator's piece loop used to spin for ever on a NaN
+// back scalar (it never reached the piece a NaN "lies" in).
+TEST(Integrator, NonFiniteSegmentsContributeNothingAndReturn) {
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    const TransferFunction tf({{0.1, 1, 0, 0}, {0.35, 0, 1, 0}, {0.8, 0, 0, 1}},
+                              {{0.1, 0.05}, {0.5, 0.6}, {0.9, 0.2}}, 1.0);
+    const RaySegment bad[] = {{0.5, nan, 1.0}, {nan, 0.5, 1.0}, {nan, nan, 1.0}, {0.2, inf, 1.0},
+                              {-inf, 0.7, 1.0}, {0.3, 0.6, inf}, {0.3, 0.3, inf}, {0.3, 0.6, nan}};
+    for (const char *name : {"accurate", "midpoint", "preintegrated"}) {
+        auto integ = makeIntegrator(name, tf);
+        for (const RaySegment &b : bad) {
+            Rgba acc{0.1, 0.2, 0.3, 0.4}, before = acc;
+            integ->addSegment(b.sFront, b.sBack, b.length, acc);
+            EXPECT_EQ(std::memcmp(&acc, &before, sizeof acc), 0)
+                << name << ": (" << b.sFront << ", " << b.sBack << ", " << b.length << ")";
+        }
+        // A ray with the bad segments among good ones: the same pixel as the good ones alone (block path).
+        std::vector<RaySegment> mixed, good;
+        for (int i = 0; i < 24; ++i) {
+            const RaySegment g{0.15 + 0.03 * i, 0.17 + 0.03 * i, 0.05};
+            good.push_back(g);
+            mixed.push_back(g);
+            mixed.push_back(bad[size_t(i) % (sizeof bad / sizeof bad[0])]);
+        }
+        Rgba withBad, withoutBad;
+        integ->addSegments(mixed.data(), mixed.size(), withBad, 0.0);
+        integ->addSegments(good.data(), good.size(), withoutBad, 0.0);
+        EXPECT_EQ(std::memcmp(&withBad, &withoutBad, sizeof withBad), 0) << name;
+        EXPECT_GT(withoutBad.a, 0.0) << name;
+    }
+}
+
 TEST(Integrator, OpacityOneIsClampedAndFinite) {
     const double u = 2.0;
     const TransferFunction opaque({{0, 0.5, 0.6, 0.7}}, {{0, 1.0}, {1, 1.0}}, u);

@@ -549,8 +549,8 @@ bool AccurateIntegrator::segmentColor(double sFront, double sBack, double length
 template <bool kTrackWork>
 [[gnu::always_inline]] inline bool AccurateIntegrator::colorOf(double sFront, double sBack, double length, Rgba &out,
                                                                Work *work) const {
-    if (!(length > 0)) return false;
-    TETSCAN_DCHECK(std::isfinite(sFront) && std::isfinite(sBack) && std::isfinite(length));
+    // (The piece loop below would never reach the piece of a NaN, nor end a segment of infinite length.)
+    if (!integrableSegment(sFront, sBack, length)) return false;
     const int kFront = table_.pieceIndex(sFront);
     if (sFront == sBack) return homogeneousColor(kFront, sFront, length, out, kTrackWork ? work : nullptr);
     // Most segments stay in the piece they start in: check that before a second look-up.

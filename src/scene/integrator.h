@@ -9,6 +9,7 @@
 
 #include "scene/transfer_function.h"
 
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -24,6 +25,13 @@ struct Rgba {
 struct RaySegment {
     double sFront, sBack, length;
 };
+
+// Whether a segment has anything to integrate: a positive, finite length and finite scalars. Validated meshes
+// give no other kind; every integrator lets any other contribute nothing (rather than loop, index a table with
+// NaN or turn the pixel NaN), so hostile values cannot hang or crash a render.
+inline bool integrableSegment(double sFront, double sBack, double length) {
+    return length > 0 && std::isfinite(length) && std::isfinite(sFront) && std::isfinite(sBack);
+}
 
 class SegmentIntegrator {
   public:

@@ -5,7 +5,7 @@
 namespace tetscan {
 
 void MidpointIntegrator::addSegment(double sFront, double sBack, double length, Rgba &acc) const {
-    if (!(length > 0)) return;
+    if (!integrableSegment(sFront, sBack, length)) return;
     const double s = 0.5 * (sFront + sBack);
     const int k = table_.pieceIndex(s);
     const double alpha = table_.opacity(k, s); // clamped to kMaxOpacity, so tau is finite

@@ -59,7 +59,7 @@ void PreintegratedIntegrator::lookUp(double sFront, double sBack, double length,
 }
 
 void PreintegratedIntegrator::addSegment(double sFront, double sBack, double length, Rgba &acc) const {
-    if (!(length > 0)) return;
+    if (!integrableSegment(sFront, sBack, length)) return; // (a NaN would index the table out of range)
     // The parts of the segment beyond the table's range see a constant map (its end values): they are
     // looked up as constant scalars at the ends (exact at any length), front to back with the part inside.
     const double lo = s0_, hi = s0_ + step_ * (n_ - 1);
