@@ -418,6 +418,14 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     slots.reserve(b.slotBound);
     freeSlots.clear();
     active.clear();
+    // The row's span arrays hold at most slotBound spans: sized once, so that they are not regrown (a fresh
+    // buffer and a copy each time the active list outgrows them) on the rows of a process's first frame.
+    if (scratch.geometry.size() < b.slotBound) {
+        scratch.geometry.resize(b.slotBound);
+        scratch.topology.resize(b.slotBound);
+        scratch.firsts.resize(b.slotBound);
+        scratch.starts.resize(b.slotBound);
+    }
     auto activate = [&](const PendingTriangle &p) {
         uint32_t slot;
         if (freeSlots.empty()) {
