@@ -13,12 +13,24 @@
 // delete frees with free(), which accepts aligned_alloc's memory; the aligned (align_val_t) forms are left
 // to the standard library, which pairs them the same way.
 #include <cstdlib>
+#include <malloc.h>
 #include <new>
 #include <sys/mman.h>
 
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
+
+// Large blocks from the heap, and freed ones kept there for the next: glibc maps blocks above its threshold
+// (at first 128 KiB, adapting upwards only after such a block is freed) as fresh memory and unmaps them on
+// free, so each phase's arrays (the face table's working memory, the estimate's boxes, the renderer's pending
+// faces and slots) came as new pages that the kernel zeroes on first touch: 13% of a Blunt Fin render phase's
+// samples were that zeroing (perf). Up to 32 MiB (glibc's upper limit for the threshold on 64-bit) a block
+// now comes from the heap, and up to kKeptFree of freed heap memory is kept for reuse; the mesh-sized arrays
+// above 32 MiB are mapped as before. Only the executable sets this (the libraries and tests keep the defaults).
+constexpr int kMmapThreshold = 32 << 20;
+constexpr int kKeptFree = 512 << 20;
+const bool kHeapTuned = mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1 && mallopt(M_TRIM_THRESHOLD, kKeptFree) == 1;
 
 void *allocate(std::size_t bytes) noexcept {
     if (bytes >= kHugePage) {
