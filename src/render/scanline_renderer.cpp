@@ -418,14 +418,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     slots.reserve(b.slotBound);
     freeSlots.clear();
     active.clear();
-    // The row's span arrays hold at most slotBound spans: sized once, so that they are not regrown (a fresh
-    // buffer and a copy each time the active list outgrows them) on the rows of a process's first frame.
-    if (scratch.geometry.size() < b.slotBound) {
-        scratch.geometry.resize(b.slotBound);
-        scratch.topology.resize(b.slotBound);
-        scratch.firsts.resize(b.slotBound);
-        scratch.starts.resize(b.slotBound);
-    }
     auto activate = [&](const PendingTriangle &p) {
         uint32_t slot;
         if (freeSlots.empty()) {
@@ -470,12 +462,15 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         const double py = j + 0.5;
         // The span records are written in place (slot spanCount), not built on the stack and copied: the copy's
         // narrow stores read back as wide loads stall store forwarding, per span. The arrays only grow (so
-        // nothing is initialised per row); their first spanCount entries are this row's.
+        // nothing is initialised per row); their first spanCount entries are this row's. They are grown to the
+        // strip's slot bound at once (which the active list does not exceed), so that they are not regrown, a
+        // fresh buffer and a copy each time, as the active list grows on the rows of a process's first frame.
         if (geometry.size() < active.size()) {
-            geometry.resize(active.size());
-            topology.resize(active.size());
-            firsts.resize(active.size());
-            starts.resize(active.size());
+            const size_t size = std::max(active.size(), b.slotBound);
+            geometry.resize(size);
+            topology.resize(size);
+            firsts.resize(size);
+            starts.resize(size);
         }
         uint32_t spanCount = 0;
         size_t keep = 0;
