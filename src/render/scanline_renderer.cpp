@@ -5,6 +5,7 @@
 #include "core/huge_page_allocator.h"
 #include "core/progress.h"
 #include "core/run_on_threads.h"
+#include "render/span_crossings.h"
 #include "render/vertex_projection_cache.h"
 
 #include <algorithm>
@@ -12,31 +13,25 @@
 #include <numeric>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <atomic>
-#include <emmintrin.h>
 #include <thread>
 
 namespace tetscan {
 
 namespace {
 
-// A span of one screen triangle on the current scanline, split by who reads it. Its geometry is what the
-// per-pixel update of its crossing reads (the linear forms evaluated at the row's v, so what remains is
-// linear in px or u); its topology is read when the span starts or ends and by the eye-inside segment.
-struct SpanGeometry {
-    int last; // last covered column (first: in the same cache line as what follows)
-    // Edge functions of the triangle on this row (ScreenTriangle::edge): w_k(px) = edgeRow[k] + edgePerX[k] * px,
-    // the unnormalised barycentric weight of vertex k, evaluated from the same fixed origin for every pixel;
-    // clamped at 0, they make the crossing's depth a convex combination of the vertex depths, even for a
-    // face seen nearly edge-on.
-    double edgeRow[3], edgePerX[3], depth[3];
-    // The weights' rounding bound on this row: boundRow + boundPerX * px (the three edges' bounds summed).
-    double boundRow, boundPerX;
-    // The face's field along the ray (ScreenTriangle): s = sB + sBu u + t (sT + sTu u).
-    double sB, sBu, sT, sTu;
-    const ScreenTriangle *triangle; // for the plane depth of an ill-conditioned crossing
+// What the pixel loop reads of a span on the current scanline: where its crossings are (the crossing at
+// column i is crossingT/S[offset + i], computed for the whole span at once when the span is made), the last
+// column it covers and the tets on its two sides (what the tie repair and the chain walk compare).
+struct SpanInRow {
+    int64_t offset; // index of the span's column-0 crossing in the row's arrays (first crossing - first column)
+    int32_t last;   // last covered column
+    int32_t fromTet, toTet;
+    int32_t boundary; // 1 if one side is outside the mesh (the walk's inside/outside parity), else 0
 };
 
+// What is read of a span only when it starts or ends, and by the eye-inside and cell-data segments.
 struct SpanTopology {
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
     double cellFrom, cellTo;
@@ -44,14 +39,12 @@ struct SpanTopology {
     bool boundary;      // one side is outside the mesh
 };
 
-// One crossing of the current pixel's z-list, with the tets on both sides (what the tie repair and the
-// chain walk read, kept here so that they need not look the span up).
+// One crossing of the current pixel's z-list: its depth and the span it belongs to (16 bytes, so that the
+// insertion sort moves little).
 struct Crossing {
-    double t;   // ray parameter (world distance / |D|)
-    double s;   // scalar at the crossing
+    double t; // ray parameter (world distance / |D|)
     uint32_t faceId;
     uint32_t span;
-    int32_t fromTet, toTet;
 };
 
 inline bool crossingBefore(const Crossing &a, const Crossing &b) {
@@ -97,10 +90,8 @@ template <class T> inline void prefetchLines(const T *object) {
 // Below this many faces per thread the set-up runs on one thread (starting threads costs more).
 constexpr size_t kSetupFacesPerThread = 4096;
 
-// Barycentric coordinates from weights in double are trusted while their rounding (the weights' bound over
-// their sum) stays below 1e-9: that moves a crossing by at most 1e-9 of its face's depth range, the relative
-// tie tolerance below. Ordinary faces sit near 1e-15; only faces whose plane nearly contains the ray exceed it.
-constexpr double kWeightConditioning = 1e-9;
+// Entries past a span's crossings that spanCrossings may write (it writes whole groups of four).
+constexpr int64_t kSpanLanePadding = 3;
 
 // More crossings than this starting at one pixel are sorted by std::sort rather than by insertion (O(q^2)
 // for q in random order; below a few dozen insertion is faster).
@@ -112,8 +103,10 @@ constexpr double kTieTolerance = 1e-9;
 
 // Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties
 // (a ray through a shared edge or vertex) are then walked in the order a slightly shifted ray would see.
-// Only reorders inside tie groups; a consistent sorted list is left unchanged.
-void repairTies(Crossing *z, size_t m) {
+// Only reorders inside tie groups; a consistent sorted list is left unchanged. `spans` gives each crossing's tets.
+void repairTies(Crossing *z, size_t m, const SpanInRow *spans) {
+    auto fromTet = [&](size_t k) { return spans[z[k].span].fromTet; };
+    auto toTet = [&](size_t k) { return spans[z[k].span].toTet; };
     size_t k = 0;
     while (k < m) {
         size_t end = k + 1;
@@ -121,61 +114,28 @@ void repairTies(Crossing *z, size_t m) {
         while (end < m && z[end].t <= limit) ++end;
         if (end - k > 1) {
             // Start of the group: continues from the tet before it, or is entered by no other group member.
-            int32_t cur = k > 0 ? z[k - 1].toTet : kOutside;
+            int32_t cur = k > 0 ? toTet(k - 1) : kOutside;
             bool known = k > 0;
             for (size_t a = k; a < end; ++a) {
                 size_t pick = end;
                 for (size_t b = a; b < end && pick == end; ++b) {
-                    const int32_t from = z[b].fromTet;
+                    const int32_t from = fromTet(b);
                     if (known) {
                         if (from == cur) pick = b;
                         continue;
                     }
                     bool entered = false;
-                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && z[c].toTet == from;
+                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && toTet(c) == from;
                     if (!entered) pick = b;
                 }
                 if (pick == end) break; // no continuation: leave the rest of the group sorted
                 std::rotate(z + a, z + pick, z + pick + 1);
-                cur = z[a].toTet;
+                cur = toTet(a);
                 known = true;
             }
         }
         k = end;
     }
-}
-
-// The depth of a crossing whose barycentric weights the rounding does not determine (a face whose plane
-// nearly contains the ray, all weights within rounding of 0, or a small face far from the eye, whose edge
-// functions cancel): the plane intersection, kept on the face; in double where its own bound is as tight as
-// the weights' would have to be (kWeightConditioning of the face's depth range), else exact. Rare, so kept
-// out of line.
-__attribute__((noinline)) double planeCrossingDepth(const SpanGeometry &g, double px, double py) {
-    const ScreenTriangle &st = *g.triangle;
-    const Vec3 *p = st.source->p;
-    const double lo = std::min({g.depth[0], g.depth[1], g.depth[2]});
-    const double hi = std::max({g.depth[0], g.depth[1], g.depth[2]});
-    double bound = INFINITY;
-    double plane = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, bound);
-    if (!(bound <= kWeightConditioning * (hi - lo))) plane = st.rays->planeDepth(p[0], p[1], p[2], px, py);
-    return plane >= lo ? (plane <= hi ? plane : hi) : lo; // also maps NaN to lo
-}
-
-// The crossing of span g at pixel (px, py) (u = the pixel's u): depth from the clamped weights, whose
-// rounding moves each barycentric coordinate by up to bound / sum; beyond kWeightConditioning the plane
-// depth instead. Then the face's field at that depth.
-inline void placeCrossing(Crossing &c, const SpanGeometry &g, double px, double py, double u) {
-    // max(x, 0) as one maxsd: x > 0 ? x : 0 (also 0 for NaN and -0), without a branch.
-    auto positivePart = [](double x) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(x), _mm_setzero_pd())); };
-    const double w0 = positivePart(g.edgeRow[0] + g.edgePerX[0] * px);
-    const double w1 = positivePart(g.edgeRow[1] + g.edgePerX[1] * px);
-    const double w2 = positivePart(g.edgeRow[2] + g.edgePerX[2] * px);
-    const double sum = w0 + w1 + w2;
-    double t = (w0 * g.depth[0] + w1 * g.depth[1] + w2 * g.depth[2]) / sum;
-    if (__builtin_expect(!(sum * kWeightConditioning > g.boundRow + g.boundPerX * px), 0))
-        t = planeCrossingDepth(g, px, py);
-    c.t = t;
-    c.s = g.sB + g.sBu * u + t * (g.sT + g.sTu * u);
 }
 
 } // namespace
@@ -226,10 +186,12 @@ struct ScanlineRenderer::Buckets {
 struct ScanlineRenderer::RowScratch {
     std::vector<ScreenTriangle> slots; // the strip's screen triangles, reused once a face has ended
     std::vector<uint32_t> freeSlots, active; // slot numbers
-    std::vector<SpanGeometry> geometry;      // the row's spans
+    std::vector<SpanInRow> spans;            // the row's spans
+    std::vector<SpanJob> jobs;               // the same, for spanCrossings
     std::vector<SpanTopology> topology;
     std::vector<int> firsts;            // their first covered columns
-    std::vector<Crossing> starts;       // a crossing ready for each span, tets filled in
+    std::vector<Crossing> starts;       // a crossing ready for each span (face id and span filled in)
+    std::vector<double> crossingT, crossingS; // every crossing of the row, span after span (SpanInRow::offset)
     std::vector<uint32_t> spanOrder;    // spans bucket-sorted by left end
     std::vector<uint32_t> xBucket, fill;
     std::vector<Crossing> zlist, added, merged; // the pixel's crossings; those starting there; both merged
@@ -433,14 +395,17 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         active.push_back(slot);
     };
     for (const PendingTriangle *p : strip.active) activate(*p);
-    std::vector<SpanGeometry> &geometry = scratch.geometry;
+    std::vector<SpanInRow> &spans = scratch.spans;
+    std::vector<SpanJob> &jobs = scratch.jobs;
     std::vector<SpanTopology> &topology = scratch.topology;
     std::vector<int> &firsts = scratch.firsts;
     std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
                           &merged = scratch.merged;
+    std::vector<double> &crossingT = scratch.crossingT, &crossingS = scratch.crossingS;
     std::vector<uint32_t> &spanOrder = scratch.spanOrder, &xBucket = scratch.xBucket, &fill = scratch.fill;
     std::vector<RaySegment> &raySegments = scratch.raySegments;
     xBucket.assign(size_t(cols) + 1, 0u);
+    const SpanIsa isa = bestSpanIsa();
 
     for (int j = strip.y0; j < strip.y1; ++j) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
@@ -456,8 +421,9 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         if (active.empty()) continue;
 
         // x-spans of the active triangles on this scanline, in the same pass as dropping those that ended (their
-        // slots are reused). A row's triangles are scattered over the slots, so each is prefetched a few
-        // iterations ahead.
+        // slots are reused); then each span's crossings with the rays of its pixels, all at once (span after
+        // span into crossingT/S: a span's face is read once per row, not once per pixel). A row's triangles
+        // are scattered over the slots, so each is prefetched a few iterations ahead.
         const double v = 1.0 - (2.0 * j + 1.0) / height;
         const double py = j + 0.5;
         // The span records are written in place (slot spanCount), not built on the stack and copied: the copy's
@@ -465,15 +431,17 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         // nothing is initialised per row); their first spanCount entries are this row's. They are grown to the
         // strip's slot bound at once (which the active list does not exceed), so that they are not regrown, a
         // fresh buffer and a copy each time, as the active list grows on the rows of a process's first frame.
-        if (geometry.size() < active.size()) {
+        if (spans.size() < active.size()) {
             const size_t size = std::max(active.size(), b.slotBound);
-            geometry.resize(size);
+            spans.resize(size);
+            jobs.resize(size);
             topology.resize(size);
             firsts.resize(size);
             starts.resize(size);
         }
         uint32_t spanCount = 0;
         size_t keep = 0;
+        int64_t rowCrossings = 0;
         for (size_t a = 0; a < active.size(); ++a) {
             if (a + kPrefetchAhead < active.size()) prefetchLines(&slots[active[a + kPrefetchAhead]]);
             const ScreenTriangle &st = slots[active[a]];
@@ -484,20 +452,14 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             active[keep++] = active[a];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
-            SpanGeometry &g = geometry[spanCount];
-            g.boundRow = g.boundPerX = 0;
-            for (int k = 0; k < 3; ++k) {
-                const EdgeFunction &e = st.edge[k];
-                g.edgeRow[k] = e.a + e.c * py; // as ScreenTriangle::covers evaluates it
-                g.edgePerX[k] = e.b;
-                g.depth[k] = st.depth[k];
-                g.boundRow += e.boundA + e.boundC * py;
-                g.boundPerX += e.boundB;
-            }
-            g.sB = st.sBase.c + st.sBase.cv * v, g.sBu = st.sBase.cu;
-            g.sT = st.sPerT.c + st.sPerT.cv * v, g.sTu = st.sPerT.cu;
-            g.triangle = &st;
-            g.last = last;
+            jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last};
+            SpanInRow &q = spans[spanCount];
+            q.offset = rowCrossings - first;
+            q.last = last;
+            q.fromTet = st.fromTet;
+            q.toTet = st.toTet;
+            q.boundary = st.fromTet == kOutside || st.toTet == kOutside;
+            rowCrossings += last - first + 1;
             SpanTopology &tp = topology[spanCount];
             tp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
             tp.fromPerU = st.fromSlope.cu;
@@ -507,17 +469,23 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             tp.boundary = st.fromTet == kOutside || st.toTet == kOutside;
             firsts[spanCount] = first;
             Crossing &c = starts[spanCount];
-            c.t = c.s = 0.0;
+            c.t = 0.0;
             c.faceId = st.faceId;
             c.span = spanCount;
-            c.fromTet = st.fromTet;
-            c.toTet = st.toTet;
             ++spanCount;
-            stats.fragments += uint64_t(last - first + 1);
         }
         active.resize(keep);
         stats.spans += spanCount;
+        stats.fragments += uint64_t(rowCrossings);
         if (spanCount == 0) continue;
+        // Every span's crossings with the rays of its pixels, span after span (room for the lanes written past
+        // the last span's end).
+        if (crossingT.size() < size_t(rowCrossings + kSpanLanePadding)) {
+            const size_t size = std::max(2 * crossingT.size(), size_t(rowCrossings + kSpanLanePadding));
+            crossingT.resize(size);
+            crossingS.resize(size);
+        }
+        spanCrossings(isa, jobs.data(), spanCount, py, v, width, crossingT.data(), crossingS.data());
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);
@@ -545,46 +513,47 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         uint64_t chainSum = 0;
         size_t nextSpan = 0;
         float *row = image.pixel(0, j - originY);
+        const SpanInRow *const span = spans.data();
+        const double *const rowT = crossingT.data(), *const rowS = crossingS.data();
         for (int i = region.x0; i < region.x1; ++i) {
             // Empty pixels cost nothing: jump to the next span's start.
             if (zlist.empty()) {
                 if (nextSpan == spanOrder.size()) break;
                 i = std::max(i, firsts[spanOrder[nextSpan]]);
             }
-            // Intra-scanline coherence: delete the spans that ended, insert those that start here,
-            // recompute each crossing from fixed origins, then restore the order.
+            // Intra-scanline coherence: delete the spans that ended, insert those that start here, take each
+            // crossing's depth at this pixel (computed from fixed origins with its span) and restore the order.
             const double u = (2.0 * i + 1.0) / width - 1.0;
-            const double px = i + 0.5;
-            // Two passes: dropping the ended spans branches on each crossing; placing the rest does not, so
-            // its divisions overlap from one crossing to the next.
-            const SpanGeometry *geo = geometry.data();
+            // The crossings kept from the previous pixel are nearly in order: each is put in place as it is taken
+            // (an insertion sort fused with dropping the ended ones, one pass), O(n) when the order barely changes.
             Crossing *live = zlist.data();
             size_t n = 0;
             for (size_t k = 0, count = zlist.size(); k < count; ++k) {
-                const uint32_t span = live[k].span;
-                if (geo[span].last < i) { // its span ended
-                    boundaryCrossings -= topology[span].boundary ? 1 : 0;
-                    chainSum -= topology[span].chainStep;
+                Crossing c = live[k];
+                const SpanInRow &q = span[c.span];
+                if (q.last < i) { // its span ended
+                    boundaryCrossings -= topology[c.span].boundary ? 1 : 0;
+                    chainSum -= topology[c.span].chainStep;
                     continue;
                 }
-                live[n++] = live[k];
+                c.t = rowT[q.offset + i];
+                size_t at = n++;
+                for (; at > 0 && crossingBefore(c, live[at - 1]); --at) live[at] = live[at - 1];
+                live[at] = c;
             }
             zlist.resize(n);
-            for (size_t k = 0; k < n; ++k) placeCrossing(live[k], geo[live[k].span], px, py, u);
             added.clear();
             while (nextSpan < spanOrder.size() && firsts[spanOrder[nextSpan]] == i) {
                 const uint32_t id = spanOrder[nextSpan++];
                 Crossing c = starts[id];
-                placeCrossing(c, geometry[id], px, py, u);
+                c.t = rowT[span[id].offset + i];
                 added.push_back(c);
                 boundaryCrossings += topology[id].boundary ? 1 : 0;
                 chainSum += topology[id].chainStep;
             }
-            // The crossings kept from the previous pixel are nearly in order: insertion sort, O(n) when the
-            // order barely changes. Those starting here (about a dozen per pixel on Blunt Fin, against some 80
-            // kept) are sorted apart and merged in, one pass, rather than each moved to its place. (t, face id)
-            // is a strict total order, so the result is the same whichever way it is reached.
-            insertionSort(zlist.data(), zlist.size());
+            // Those starting here (about a dozen per pixel on Blunt Fin, against some 80 kept) are sorted apart and
+            // merged in, one pass, rather than each moved to its place. (t, face id) is a strict total order, so
+            // the result is the same whichever way it is reached.
             if (!added.empty()) {
                 if (added.size() > kSortAbove)
                     std::sort(added.begin(), added.end(), before);
@@ -634,10 +603,17 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // has a group to reorder exactly when some crossing's successor lies within the tie tolerance of it
             // (the same expression as its group limit), so a pixel without one needs no separate scan, and a
             // pixel with one is repaired and walked again. (Its state is local, so that it stays in registers.)
-            auto walk = [&]() {
-                bool inside = (seenBoundaryCrossings & 1) != 0;
-                const int32_t start = inside ? z[0].fromTet : kOutside;
-                bool ordered = z[0].fromTet == start, tie = false;
+            // The walk's inputs are copied into locals first: the segment stores could alias anything the lambda
+            // reads through a reference, which would make the compiler load it again after every segment.
+            const bool cellData = cellData_;
+            const double segmentScale = dirLength;
+            const double *const fieldAt = rowS + i; // fieldAt[offset]: a span's crossing at this pixel
+            const size_t boundaryParity = seenBoundaryCrossings & 1;
+            auto walk = [z, m, span, fieldAt, segments, cellData, segmentScale, boundaryParity, u, &topology]() {
+                bool inside = boundaryParity != 0;
+                const SpanInRow *q = &span[z[0].span]; // the span of z[k]
+                const int32_t start = inside ? q->fromTet : kOutside;
+                bool ordered = q->fromTet == start, tie = false;
                 size_t count = 0;
                 auto add = [&](double sFront, double sBack, double length) {
                     RaySegment &seg = segments[count++];
@@ -645,33 +621,39 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                     seg.sBack = sBack;
                     seg.length = length;
                 };
+                double t = z[0].t, s = fieldAt[q->offset]; // z[k]'s depth and field
                 if (inside) {
                     // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
                     const SpanTopology &tp = topology[z[0].span];
-                    const double t0 = z[0].t;
-                    const double s0 = cellData_ ? tp.cellFrom : z[0].s - t0 * (tp.fromRow + tp.fromPerU * u);
-                    const double s1 = cellData_ ? tp.cellFrom : z[0].s;
-                    add(s0, s1, t0 * dirLength);
+                    const double s0 = cellData ? tp.cellFrom : s - t * (tp.fromRow + tp.fromPerU * u);
+                    const double s1 = cellData ? tp.cellFrom : s;
+                    add(s0, s1, t * segmentScale);
                 }
                 for (size_t k = 0; k + 1 < m; ++k) {
-                    const Crossing &c = z[k], &next = z[k + 1];
-                    tie |= next.t <= c.t + kTieTolerance * (c.t + 1.0);
-                    ordered &= c.toTet == next.fromTet;
-                    inside ^= c.fromTet == kOutside || c.toTet == kOutside; // a boundary face
-                    if (!inside) continue; // a gap in a non-convex mesh contributes nothing
-                    const double len = std::max(next.t - c.t, 0.0) * dirLength;
-                    if (cellData_) {
-                        const double cell = topology[c.span].cellTo;
-                        add(cell, cell, len);
-                    } else {
-                        add(c.s, next.s, len);
+                    const Crossing &next = z[k + 1];
+                    const SpanInRow *qNext = &span[next.span];
+                    const double tNext = next.t, sNext = fieldAt[qNext->offset];
+                    tie |= tNext <= t + kTieTolerance * (t + 1.0);
+                    ordered &= q->toTet == qNext->fromTet;
+                    inside ^= q->boundary != 0; // a boundary face
+                    if (inside) { // else a gap in a non-convex mesh, which contributes nothing
+                        const double len = std::max(tNext - t, 0.0) * segmentScale;
+                        if (cellData) {
+                            const double cell = topology[z[k].span].cellTo;
+                            add(cell, cell, len);
+                        } else {
+                            add(s, sNext, len);
+                        }
                     }
+                    q = qNext;
+                    t = tNext;
+                    s = sNext;
                 }
                 return Walk{start, ordered, tie, count};
             };
             Walk walked = walk();
             if (walked.tie) {
-                repairTies(z, m);
+                repairTies(z, m, span);
                 walked = walk();
             }
             const int32_t start = walked.start;

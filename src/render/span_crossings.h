@@ -1,0 +1,37 @@
+// The crossings of one x-span with the pixel rays of its row, computed for the whole span at once (the
+// Scanline Z-buffer's per-pixel values, paper section 2): at each covered column the ray parameter t where the
+// ray meets the face, from the face's edge functions as barycentric weights (perspective-correct, and on the
+// face even when it is seen nearly edge-on), and the face's field at that depth. Every value is computed from
+// the row's fixed origins (px = i + 0.5, u = (2 i + 1) / W - 1), so it does not depend on where the span, the
+// row or the region starts (SPEC section 5); four columns go in SIMD lanes, each lane the same IEEE
+// operations as a column alone.
+#pragma once
+
+#include "render/screen_triangle.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace tetscan {
+
+// Which instruction set computes the lanes: both give the same bits (the tests compare them).
+enum class SpanIsa { kBaseline, kAvx2 };
+// The best this CPU has.
+SpanIsa bestSpanIsa();
+
+// One span of a row: columns first .. last of a face (set up completely, TriangleSetup::completeSetup), whose
+// crossing at column i goes to entry offset + i of the row's arrays.
+struct SpanJob {
+    const ScreenTriangle *triangle;
+    int64_t offset;
+    int first, last;
+};
+
+// The crossings of the spans `jobs[0 .. count)` of the row whose pixel centres lie at py, with
+// v = 1 - 2 py / H, in an image `width` pixels wide: t[offset + i] and s[offset + i] for each span's columns i.
+// Writes up to 3 entries past each span's last (whole groups of four): the arrays need room for them, and a
+// span's neighbour in the arrays must come after it in `jobs` (its crossings then overwrite that excess).
+void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, int width, double *t,
+                   double *s);
+
+} // namespace tetscan

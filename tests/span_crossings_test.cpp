@@ -1,0 +1,190 @@
+// spanCrossings (src/render/span_crossings.h): the crossings of a row's spans, four columns at a time.
+// Checked against what they must be, not against the code's own arithmetic: each depth lies on the face's
+// plane (the exact plane intersection, PixelRays::planeDepth, within the weights' conditioning) and inside
+// the face's depth range, each scalar is the face's field at that depth, the baseline and AVX2 lanes give the
+// same bits, a crossing does not depend on which column its span starts at (SPEC section 5), and nothing is
+// written outside a span's entries but the documented padding.
+#include "property_support.h"
+#include "render/span_crossings.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace tetscan {
+namespace {
+
+using test::drawScreenCase;
+using test::drawTriangle;
+
+// span_crossings.cpp's trust limit on the weights' rounding (relative to their sum): the test counts the
+// crossings beyond it, which take the plane depth.
+constexpr double kWeightConditioning = 1e-9;
+
+// Entries written past a span (whole groups of four), as span_crossings.h documents.
+constexpr int kPadding = 3;
+// A value no crossing takes (a NaN with a payload), to see what was written.
+const double kUnwritten = [] {
+    const uint64_t bits = 0x7ff8dead0000beefull;
+    double d;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+}();
+bool unwritten(double x) { return std::memcmp(&x, &kUnwritten, sizeof x) == 0; }
+
+struct RowCrossings {
+    std::vector<double> t, s;
+};
+
+// The crossings of one span of `st` on row j, columns first .. last, into arrays with `margin` entries around
+// them, by `isa`.
+RowCrossings crossingsOf(SpanIsa isa, const ScreenTriangle &st, int j, int height, int width, int first, int last) {
+    const int margin = 8;
+    RowCrossings out;
+    const size_t size = size_t(last - first + 1) + 2 * margin + kPadding;
+    out.t.assign(size, kUnwritten);
+    out.s.assign(size, kUnwritten);
+    const SpanJob job{&st, margin - first, first, last};
+    const double v = 1.0 - (2.0 * j + 1.0) / height;
+    spanCrossings(isa, &job, 1, j + 0.5, v, width, out.t.data(), out.s.data());
+    return out;
+}
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// How far a crossing may lie from the exact plane intersection: the weights are trusted while their rounding
+// stays below kWeightConditioning (1e-9, span_crossings.cpp) of their sum, which moves the depth by at most
+// that share of the face's depth range (twice, for the clamp of a weight within rounding of 0 and for the
+// double plane depth taken beyond it); plus the rounding of the depth itself, a few units in the last place.
+double depthTolerance(double lo, double hi) {
+    const double scale = std::max(std::fabs(lo), std::fabs(hi));
+    return 2e-9 * (hi - lo) + 16 * std::numeric_limits<double>::epsilon() * scale;
+}
+
+// Checks every covered column of row j of `st`: the crossing against the plane and the field, both ISAs the
+// same bits, padding only where documented. Returns how many crossings had untrusted weights.
+int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
+    int first = 0, last = -1;
+    if (!st.rowSpan(j, 0, camera.width(), first, last)) return 0;
+    const RowCrossings base = crossingsOf(SpanIsa::kBaseline, st, j, camera.height(), camera.width(), first, last);
+    if (bestSpanIsa() == SpanIsa::kAvx2) {
+        const RowCrossings avx2 = crossingsOf(SpanIsa::kAvx2, st, j, camera.height(), camera.width(), first, last);
+        for (size_t k = 0; k < base.t.size(); ++k)
+            RC_ASSERT(sameBits(base.t[k], avx2.t[k]) && sameBits(base.s[k], avx2.s[k]));
+    }
+    const int margin = 8, length = last - first + 1;
+    for (int k = 0; k < margin; ++k) RC_ASSERT(unwritten(base.t[size_t(k)]) && unwritten(base.s[size_t(k)]));
+    for (size_t k = size_t(margin + length + kPadding); k < base.t.size(); ++k)
+        RC_ASSERT(unwritten(base.t[k]) && unwritten(base.s[k]));
+
+    const double lo = std::min({st.depth[0], st.depth[1], st.depth[2]});
+    const double hi = std::max({st.depth[0], st.depth[1], st.depth[2]});
+    const double py = j + 0.5, v = 1.0 - (2.0 * j + 1.0) / camera.height();
+    int untrusted = 0;
+    for (int i = first; i <= last; ++i) {
+        const double t = base.t[size_t(margin + i - first)], s = base.s[size_t(margin + i - first)];
+        const double px = i + 0.5, u = (2.0 * i + 1.0) / camera.width() - 1.0;
+        RC_ASSERT(t >= lo && t <= hi);
+        const double plane = st.rays->planeDepth(st.source->p[0], st.source->p[1], st.source->p[2], px, py);
+        if (std::isfinite(plane) && plane >= lo && plane <= hi && !(std::fabs(t - plane) <= depthTolerance(lo, hi)))
+            RC_FAIL("column " + std::to_string(i) + " row " + std::to_string(j) + ": depth " + std::to_string(t) +
+                    ", plane " + std::to_string(plane) + ", range [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "]");
+        // The field at depth t on this pixel's ray: s = sBase(u, v) + t sPerT(u, v).
+        const double field = st.sBase.at(u, v) + t * st.sPerT.at(u, v);
+        const double scale = std::fabs(st.sBase.c) + std::fabs(st.sBase.cu) + std::fabs(st.sBase.cv) +
+                             std::fabs(t) * (std::fabs(st.sPerT.c) + std::fabs(st.sPerT.cu) + std::fabs(st.sPerT.cv));
+        RC_ASSERT(std::fabs(s - field) <= 1e-13 * scale);
+        double sum = 0, bound = 0;
+        for (int k = 0; k < 3; ++k) {
+            const EdgeFunction &e = st.edge[k];
+            sum += std::max((e.a + e.c * py) + e.b * px, 0.0);
+            bound += e.boundA + e.boundB * px + e.boundC * py;
+        }
+        if (!(sum * kWeightConditioning > bound)) ++untrusted;
+    }
+    return untrusted;
+}
+
+TETSCAN_PROP(SpanCrossings, LieOnTheFaceWithItsFieldInBothInstructionSets, 600) {
+    const test::ScreenCase c = drawScreenCase(48, 48);
+    const Camera camera(c.view, c.width, c.height);
+    const TriangleSetup setup(camera, c.sceneRadius);
+    const RenderTriangle tri = drawTriangle(c, camera, 7);
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return;
+    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, c.height); ++j) checkRow(st, camera, j);
+}
+
+// A crossing is computed from the pixel's fixed origins: the same column gives the same bits whether its span
+// starts at the face's first covered column or further right (a region border, SPEC section 5), and whether
+// the column falls in the first, second, third or fourth lane.
+TETSCAN_PROP(SpanCrossings, DoNotDependOnWhereTheSpanStarts, 400) {
+    const test::ScreenCase c = drawScreenCase(48, 48);
+    const Camera camera(c.view, c.width, c.height);
+    const TriangleSetup setup(camera, c.sceneRadius);
+    const RenderTriangle tri = drawTriangle(c, camera, 3);
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return;
+    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, c.height); ++j) {
+        int first = 0, last = -1;
+        if (!st.rowSpan(j, 0, c.width, first, last)) continue;
+        const RowCrossings whole = crossingsOf(bestSpanIsa(), st, j, c.height, c.width, first, last);
+        const int shift = *rc::gen::inRange(0, last - first + 1);
+        const RowCrossings part = crossingsOf(bestSpanIsa(), st, j, c.height, c.width, first + shift, last);
+        for (int i = first + shift; i <= last; ++i) {
+            RC_ASSERT(sameBits(whole.t[size_t(8 + i - first)], part.t[size_t(8 + i - first - shift)]));
+            RC_ASSERT(sameBits(whole.s[size_t(8 + i - first)], part.s[size_t(8 + i - first - shift)]));
+        }
+    }
+}
+
+// Faces whose plane nearly contains the pixel rays (an orthographic camera, a face tilted by 2^-k from the
+// viewing direction): their weights are not determined by the rounding, so the depth comes from the plane
+// intersection instead. The test makes sure such crossings occur and are on the face. (Deterministic faces, one
+// case: a property only so that checkRow's RapidCheck assertions apply.)
+TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
+    ViewSpec view;
+    view.projection = Projection::Orthographic;
+    view.eye = {16, -16, 8};
+    view.target = {16, -16, 0};
+    view.up = {0, 1, 0};
+    view.orthoHeight = 32;
+    const Camera camera(view, 32, 32);
+    const TriangleSetup setup(camera, 4);
+    std::mt19937 random(20261214);
+    std::uniform_int_distribution<int> centre(2, 29);
+    std::uniform_real_distribution<double> depth(1, 6);
+    auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; }; // a pixel centre's coordinate
+    int untrusted = 0, faces = 0;
+    for (int n = 0; n < 2000; ++n) {
+        // Two vertices over pixel centres, the third on the line through them but for 2^-20 to 2^-50 pixel:
+        // the face is seen almost exactly edge-on, and the centres on that line are covered or not by a hair.
+        const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
+        const double tilt = std::ldexp(1.0, -int(20 + random() % 31));
+        RenderTriangle tri{};
+        tri.p[0] = {x, -y, 8 - depth(random)};
+        tri.p[1] = {x2, -y2, 8 - depth(random)};
+        const double a = 0.25 + 0.5 * (random() % 3);
+        tri.p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), 8 - depth(random)};
+        for (int k = 0; k < 3; ++k) tri.s[k] = k;
+        tri.tetAbove = 0;
+        tri.tetBelow = kOutside;
+        tri.faceId = uint32_t(n);
+        ScreenTriangle st;
+        if (!setup.setup(tri, st)) continue;
+        ++faces;
+        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, 32); ++j) untrusted += checkRow(st, camera, j);
+    }
+    RC_ASSERT(faces > 100);
+    if (untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
+}
+
+} // namespace
+} // namespace tetscan
