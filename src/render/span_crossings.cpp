@@ -41,7 +41,7 @@ typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
 typedef int64_t LaneMask __attribute__((vector_size(4 * sizeof(double))));
 
 // Whether every lane of a comparison is false (no bit set).
-[[gnu::always_inline]] inline bool isZero(LaneMask m) { return ((m[0] | m[1]) | (m[2] | m[3])) == 0; }
+[[gnu::always_inline]] inline bool isZero(const LaneMask &m) { return ((m[0] | m[1]) | (m[2] | m[3])) == 0; }
 
 // The crossings of the span's columns whose weights were not trusted, again one column at a time: the plane
 // depth (planeCrossingDepth), then the field at it with the lanes' expressions. Rare (faces nearly containing
@@ -78,10 +78,11 @@ __attribute__((noinline)) void redoUntrusted(const SpanJob &job, double py, doub
 // IEEE operations in the same order as the scalar expressions in the comments (the linear forms at the row's
 // py and v first, then at the column), so a crossing's bits depend on its pixel alone. Writes whole groups of
 // four (up to 3 entries past the span).
-[[gnu::always_inline]] inline void oneSpan(const SpanJob &job, Lanes py, Lanes v, double width, double *tOut,
+[[gnu::always_inline]] inline void oneSpan(const SpanJob &job, double rowY, double rowV, double width, double *tOut,
                                            double *sOut) {
     const ScreenTriangle &st = *job.triangle;
     auto all = [](double x) __attribute__((always_inline)) { return Lanes{x, x, x, x}; };
+    const Lanes py = all(rowY), v = all(rowV);
     const EdgeFunction *e = st.edge;
     // edgeRow_k = a + c py (as ScreenTriangle::covers evaluates it); the bounds' row part (0 + bound_0) + ...
     const Lanes er0 = all(e[0].a) + all(e[0].c) * py, er1 = all(e[1].a) + all(e[1].c) * py,
@@ -111,13 +112,12 @@ __attribute__((noinline)) void redoUntrusted(const SpanJob &job, double py, doub
         std::memcpy(t, &depth, sizeof depth);
         std::memcpy(s, &field, sizeof field);
     }
-    if (__builtin_expect(!isZero(untrusted), 0)) redoUntrusted(job, py[0], v[0], width, tOut, sOut);
+    if (__builtin_expect(!isZero(untrusted), 0)) redoUntrusted(job, rowY, rowV, width, tOut, sOut);
 }
 
 [[gnu::always_inline]] inline void rowBody(const SpanJob *jobs, size_t count, double py, double v, double width,
                                            double *t, double *s) {
-    const Lanes pyLanes = {py, py, py, py}, vLanes = {v, v, v, v};
-    for (size_t k = 0; k < count; ++k) oneSpan(jobs[k], pyLanes, vLanes, width, t, s);
+    for (size_t k = 0; k < count; ++k) oneSpan(jobs[k], py, v, width, t, s);
 }
 void rowBaseline(const SpanJob *jobs, size_t count, double py, double v, double width, double *t, double *s) {
     rowBody(jobs, count, py, v, width, t, s);
