@@ -113,9 +113,10 @@ class AccurateIntegrator final : public SegmentIntegrator {
     size_t addSegments(const RaySegment *segments, size_t count, Rgba &acc, double terminateBelow) const override;
     std::string name() const override { return "accurate"; }
 
-    // The instruction sets of the block path, for the tests (both must give the same bits).
-    enum class BlockIsa { kBaseline, kAvx2 };
+    // The instruction sets of the block path, for the tests (all must give the same bits).
+    enum class BlockIsa { kBaseline, kAvx2, kAvx512 }; // kAvx512: two blocks per pass (avx512f, dq and vl)
     static bool avx2Available();
+    static bool avx512Available();
     size_t addSegmentsWith(BlockIsa isa, const RaySegment *segments, size_t count, Rgba &acc,
                            double terminateBelow) const;
     // The block path's own (C, A) of each segment, as addSegments composites them (`contributes[i]` false:
