@@ -38,14 +38,18 @@ const double kUnwritten = [] {
 }();
 bool unwritten(double x) { return std::memcmp(&x, &kUnwritten, sizeof x) == 0; }
 
+// Entries left around a span's in crossingsOf's arrays, to see that nothing is written before it or past the
+// padding.
+constexpr int kMargin = 8;
+
 struct RowCrossings {
     std::vector<double> t, s;
 };
 
-// The crossings of one span of `st` on row j, columns first .. last, into arrays with `margin` entries around
-// them, by `isa`.
+// The crossings of one span of `st` on row j, columns first .. last, into arrays with kMargin entries around
+// them (column i at kMargin + i - first), by `isa`.
 RowCrossings crossingsOf(SpanIsa isa, const ScreenTriangle &st, int j, int height, int width, int first, int last) {
-    const int margin = 8;
+    const int margin = kMargin;
     RowCrossings out;
     const size_t size = size_t(last - first + 1) + 2 * margin + kPadding;
     out.t.assign(size, kUnwritten);
@@ -78,7 +82,7 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
         for (size_t k = 0; k < base.t.size(); ++k)
             RC_ASSERT(sameBits(base.t[k], avx2.t[k]) && sameBits(base.s[k], avx2.s[k]));
     }
-    const int margin = 8, length = last - first + 1;
+    const int margin = kMargin, length = last - first + 1;
     for (int k = 0; k < margin; ++k) RC_ASSERT(unwritten(base.t[size_t(k)]) && unwritten(base.s[size_t(k)]));
     for (size_t k = size_t(margin + length + kPadding); k < base.t.size(); ++k)
         RC_ASSERT(unwritten(base.t[k]) && unwritten(base.s[k]));
@@ -112,37 +116,38 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
     return untrusted;
 }
 
-TETSCAN_PROP(SpanCrossings, LieOnTheFaceWithItsFieldInBothInstructionSets, 600) {
+// Draws a screen case and a face (inside a property) and calls rowOf(st, camera, j) for each of the face's
+// candidate rows in the image.
+template <class RowOf> void forEachRowOfADrawnFace(uint32_t faceId, RowOf rowOf) {
     const test::ScreenCase c = drawScreenCase(48, 48);
     const Camera camera(c.view, c.width, c.height);
     const TriangleSetup setup(camera, c.sceneRadius);
-    const RenderTriangle tri = drawTriangle(c, camera, 7);
+    const RenderTriangle tri = drawTriangle(c, camera, faceId);
     ScreenTriangle st;
     if (!setup.setup(tri, st)) return;
-    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, c.height); ++j) checkRow(st, camera, j);
+    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, c.height); ++j) rowOf(st, camera, j);
+}
+
+TETSCAN_PROP(SpanCrossings, LieOnTheFaceWithItsFieldInBothInstructionSets, 600) {
+    forEachRowOfADrawnFace(7, [](const ScreenTriangle &st, const Camera &camera, int j) { checkRow(st, camera, j); });
 }
 
 // A crossing is computed from the pixel's fixed origins: the same column gives the same bits whether its span
 // starts at the face's first covered column or further right (a region border, SPEC section 5), and whether
 // the column falls in the first, second, third or fourth lane.
 TETSCAN_PROP(SpanCrossings, DoNotDependOnWhereTheSpanStarts, 400) {
-    const test::ScreenCase c = drawScreenCase(48, 48);
-    const Camera camera(c.view, c.width, c.height);
-    const TriangleSetup setup(camera, c.sceneRadius);
-    const RenderTriangle tri = drawTriangle(c, camera, 3);
-    ScreenTriangle st;
-    if (!setup.setup(tri, st)) return;
-    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, c.height); ++j) {
+    forEachRowOfADrawnFace(3, [](const ScreenTriangle &st, const Camera &camera, int j) {
         int first = 0, last = -1;
-        if (!st.rowSpan(j, 0, c.width, first, last)) continue;
-        const RowCrossings whole = crossingsOf(bestSpanIsa(), st, j, c.height, c.width, first, last);
+        if (!st.rowSpan(j, 0, camera.width(), first, last)) return;
+        const int width = camera.width(), height = camera.height();
+        const RowCrossings whole = crossingsOf(bestSpanIsa(), st, j, height, width, first, last);
         const int shift = *rc::gen::inRange(0, last - first + 1);
-        const RowCrossings part = crossingsOf(bestSpanIsa(), st, j, c.height, c.width, first + shift, last);
+        const RowCrossings part = crossingsOf(bestSpanIsa(), st, j, height, width, first + shift, last);
         for (int i = first + shift; i <= last; ++i) {
-            RC_ASSERT(sameBits(whole.t[size_t(8 + i - first)], part.t[size_t(8 + i - first - shift)]));
-            RC_ASSERT(sameBits(whole.s[size_t(8 + i - first)], part.s[size_t(8 + i - first - shift)]));
+            RC_ASSERT(sameBits(whole.t[size_t(kMargin + i - first)], part.t[size_t(kMargin + i - first - shift)]));
+            RC_ASSERT(sameBits(whole.s[size_t(kMargin + i - first)], part.s[size_t(kMargin + i - first - shift)]));
         }
-    }
+    });
 }
 
 // Faces whose plane nearly contains the pixel rays (an orthographic camera, a face tilted by 2^-k from the
