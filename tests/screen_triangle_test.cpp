@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace tetscan {
@@ -129,6 +130,83 @@ TETSCAN_PROP(RowSpan, IsTheCoveredCentresOfAnyWindow, 1000) {
     RC_CLASSIFY(exactNeeded, "an edge left to the exact sign");
 }
 
+// The same against covers at scales and offsets far from the unit scene: the screen case and its faces
+// scaled by 2^s (s from -60 to 60) and moved by 2^(s + m) along a drawn direction (m up to 30, so that the
+// coordinates' rounding is far coarser than the face), with vertices on pixel centres, slivers, edges
+// within rounding of the rows and faces nearly edge-on among the drawn faces. rowSpan decides most edges
+// from the double crossing with its error bound (crossingMargin) and leaves the rest to the filtered
+// values and the exact sign; both kinds must occur and agree with covers everywhere.
+TETSCAN_PROP(RowSpan, IsTheCoveredCentresAtExtremeScalesAndOffsets, 2000) {
+    test::ScreenCase screen = drawScreenCase(40, 24);
+    const double scale = std::ldexp(1.0, *rc::gen::inRange(-60, 61));
+    const bool offset = *rc::gen::arbitrary<bool>();
+    const Vec3 shift = offset ? Vec3{double(*rc::gen::inRange(-4, 5)), double(*rc::gen::inRange(-4, 5)),
+                                     double(*rc::gen::inRange(-4, 5))} *
+                                    (scale * std::ldexp(1.0, *rc::gen::inRange(0, 31)))
+                              : Vec3{};
+    // Faces are drawn for the unit view and then moved with it, so that they stay in view.
+    const Camera unitCamera(screen.view, screen.width, screen.height);
+    test::ScreenCase moved = screen;
+    moved.view.eye = screen.view.eye * scale + shift;
+    moved.view.target = screen.view.target * scale + shift;
+    moved.view.orthoHeight = screen.view.orthoHeight * scale;
+    moved.sceneRadius = screen.sceneRadius * scale;
+    const Camera camera(moved.view, moved.width, moved.height);
+    const TriangleSetup setup(camera, moved.sceneRadius);
+    int setUp = 0;
+    bool marginDecides = false, marginFails = false;
+    const int faces = *rc::gen::inRange(1, 7);
+    for (int f = 0; f < faces; ++f) {
+        RenderTriangle tri = *rc::gen::arbitrary<bool>() ? drawTriangle(screen, unitCamera, uint32_t(f))
+                                                        : drawNearlyHorizontalEdge(screen, unitCamera, uint32_t(f));
+        for (Vec3 &p : tri.p) p = p * scale + shift;
+        ScreenTriangle st;
+        if (!setup.setup(tri, st)) continue;
+        ++setUp;
+        for (int k = 0; k < 3; ++k) (st.crossingMargin[k] > 0 ? marginDecides : marginFails) = true;
+        int colFrom, colTo;
+        drawWindow(moved.width, colFrom, colTo);
+        for (int j = -1; j <= moved.height; ++j) {
+            assertRowSpanMatches(st, j, colFrom, colTo);
+            assertRowSpanMatches(st, j, 0, moved.width);
+        }
+    }
+    RC_CLASSIFY(setUp == 0, "no face set up");
+    RC_CLASSIFY(marginDecides, "an edge with a crossing margin");
+    RC_CLASSIFY(marginFails, "an edge without one");
+}
+
+// PixelRays::triangleEdges shares the vertices' offsets between the edges; it must give the bits of the
+// separate edge() and depth() calls (completeSetup's edge functions are read by the renderer), and
+// completeSetup's edges must be those, flipped to the orientation, for both projections and any face.
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TETSCAN_PROP(TriangleSetup, EdgeFunctionsAreTheSeparateEdgeCallsBitForBit, 500) {
+    const test::ScreenCase screen = drawScreenCase(48, 32);
+    const Camera camera(screen.view, screen.width, screen.height);
+    const TriangleSetup setup(camera, screen.sceneRadius);
+    const PixelRays &rays = setup.rays();
+    const RenderTriangle tri = drawTriangle(screen, camera, 0);
+    EdgeFunction shared[3];
+    double depth[3];
+    rays.triangleEdges(tri.p, shared, depth);
+    for (int k = 0; k < 3; ++k) {
+        const EdgeFunction e = rays.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
+        const EdgeFunction &s = shared[k];
+        RC_ASSERT(sameBits(s.a, e.a) && sameBits(s.b, e.b) && sameBits(s.c, e.c));
+        RC_ASSERT(sameBits(s.boundA, e.boundA) && sameBits(s.boundB, e.boundB) && sameBits(s.boundC, e.boundC));
+        RC_ASSERT(sameBits(depth[k], rays.depth(tri.p[k])));
+    }
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return;
+    const double flip = st.orientation < 0 ? -1.0 : 1.0;
+    for (int k = 0; k < 3; ++k) {
+        RC_ASSERT(sameBits(st.edge[k].a, flip * shared[k].a) && sameBits(st.edge[k].b, flip * shared[k].b) &&
+                  sameBits(st.edge[k].c, flip * shared[k].c));
+        RC_ASSERT(sameBits(st.edge[k].boundB, shared[k].boundB) && sameBits(st.depth[k], depth[k]));
+    }
+}
+
 // The aligned screen of property_support.h (one world unit per pixel, pixel (x, y) at world (x, -y)), 16 x 16.
 struct AlignedScreen {
     test::ScreenCase screen;
@@ -214,6 +292,78 @@ TEST(RowSpan, SpanEmptiedByTheFirstEdgeStaysEmpty) {
         ++found;
     }
     EXPECT_GT(found, 0);
+}
+
+// Edges whose crossing of a row lies exactly on a pixel centre or within 2^-k pixel of one (k from 10 to
+// 60, on both sides), at slopes from steep to nearly parallel to the rows: the crossing's double value then
+// lies within its error bound of the centre for the closest ones, which rowSpan must leave to the exact
+// sign, and just outside it for the others, which its crossing bound decides. On the aligned screen the
+// vertices are exact, so covers decides the centres exactly; every window of every row must match it.
+TEST(RowSpan, CrossingsAtAndNearPixelCentres) {
+    const AlignedScreen a;
+    int faces = 0, margins = 0;
+    for (int k = 10; k <= 60; k += 5)
+        for (const double side : {-1.0, 0.0, 1.0})
+            for (const double run : {0.25, 1.0, 5.0, 12.0}) {
+                // Edge v1 -> v2 from (7.5 + side 2^-k, 0.25) down to (7.5 + run, 15.75): at row 0 (py = 0.5)
+                // it crosses at 7.5 + side 2^-k + run / 62, so the top row's crossing sits on (or by) a
+                // centre when run / 62 is negligible, and lower rows sweep the other columns.
+                const double x0 = 7.5 + side * std::ldexp(1.0, -k);
+                for (const bool flip : {false, true}) {
+                    const double px[3] = {flip ? 15.75 : 0.25, x0, 7.5 + run},
+                                 py[3] = {flip ? 0.25 : 15.75, 0.25, 15.75};
+                    ScreenTriangle st;
+                    if (!a.setup.setup(a.triangle(px, py), st)) continue;
+                    ++faces;
+                    for (int e = 0; e < 3; ++e) margins += st.crossingMargin[e] > 0 ? 1 : 0;
+                    expectEveryWindowMatches(st);
+                    if (::testing::Test::HasFatalFailure()) {
+                        ADD_FAILURE() << "k " << k << " side " << side << " run " << run << " flip " << flip;
+                        return;
+                    }
+                }
+            }
+    EXPECT_EQ(faces, 11 * 3 * 4 * 2);
+    EXPECT_GT(margins, 0);
+}
+
+// The crossing margin is what it claims: on every candidate row of random faces, a crossing in double that
+// is farther than 0.5 - crossingMargin from every centre puts the exact crossing between the same two
+// centres, which the exact sign at those centres shows (the centre left of it and the centre right of it
+// have opposite exact signs, the right one of b's sign).
+TETSCAN_PROP(RowSpan, CrossingMarginBoundsTheCrossingError, 300) {
+    const test::ScreenCase screen = drawScreenCase(48, 32);
+    const Camera camera(screen.view, screen.width, screen.height);
+    const TriangleSetup setup(camera, screen.sceneRadius);
+    const PixelRays &rays = setup.rays();
+    int checked = 0;
+    for (int f = 0; f < 8; ++f) {
+    const RenderTriangle tri = *rc::gen::arbitrary<bool>() ? drawTriangle(screen, camera, uint32_t(f))
+                                                          : drawNearlyHorizontalEdge(screen, camera, uint32_t(f));
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) continue;
+    for (int k = 0; k < 3; ++k) {
+        const EdgeFunction &e = st.edge[k];
+        if (!(st.crossingMargin[k] > 0)) continue;
+        RC_ASSERT(std::fabs(e.b) > e.boundB); // the margin implies b's sign
+        for (int j = st.rowBegin; j < st.rowEnd; ++j) {
+            const double py = j + 0.5;
+            const double x = (e.a + e.c * py) * st.negInverseB[k];
+            if (!(x >= 0.5 && x <= st.colEnd - 0.5)) continue; // between two candidate centres
+            const double g = std::nearbyint(x);
+            if (!(std::fabs(x - g) < st.crossingMargin[k])) continue;
+            // Exact signs (inside positive) at the centres g - 0.5 and g + 0.5 on either side of x.
+            auto exactInside = [&](double px) {
+                return rays.perturbedEdgeSign(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3], px, py) == st.orientation;
+            };
+            const bool left = exactInside(g - 0.5), right = exactInside(g + 0.5);
+            RC_ASSERT(left != right);
+            RC_ASSERT(right == (e.b > 0));
+            ++checked;
+        }
+    }
+    }
+    RC_CLASSIFY(checked == 0, "no crossing checked");
 }
 
 // Edges through pixel centres on both sides of a span: the double test cannot decide those centres and the

@@ -23,11 +23,12 @@ constexpr double kPlaneRounding = 16 * kUnitRoundoff;
 
 Vec3 absolute(Vec3 v) { return {std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}; }
 
-// The permanent of a cross product: |p_y q_z| + |p_z q_y|, ... (an upper bound on each component's size).
-Vec3 crossPermanent(Vec3 p, Vec3 q) {
-    const Vec3 a = absolute(p), b = absolute(q);
+// The permanent of a cross product from its factors' absolute values: |p_y q_z| + |p_z q_y|, ... (an upper
+// bound on each component's size).
+Vec3 crossPermanentOfAbsolute(Vec3 a, Vec3 b) {
     return {a.y * b.z + a.z * b.y, a.z * b.x + a.x * b.z, a.x * b.y + a.y * b.x};
 }
+Vec3 crossPermanent(Vec3 p, Vec3 q) { return crossPermanentOfAbsolute(absolute(p), absolute(q)); }
 
 template <int N>
 using ExactVec = std::array<Expansion<N>, 3>;
@@ -73,7 +74,8 @@ double approximate(const Expansion<N> &e) {
 PixelRays::PixelRays(const Camera &camera)
     : orthographic_(camera.orthographic()), eye_(camera.eye()), forward_(camera.forward()),
       ru_(camera.right() * camera.halfWidth()), rv_(camera.up() * camera.halfHeight()), absForward_(absolute(forward_)),
-      absRu_(absolute(ru_)), absRv_(absolute(rv_)), width_(camera.width()), height_(camera.height()) {}
+      absRu_(absolute(ru_)), absRv_(absolute(rv_)), width_(camera.width()), height_(camera.height()),
+      twoOverWidth_(2.0 / width_), twoOverHeight_(2.0 / height_) {}
 
 // Perspective: det[a - eye, b - eye, fw + u ru + v rv] = n . fw + u n . ru + v n . rv, n = (a - eye) x (b - eye).
 // Orthographic: det[a - o, b - a, fw] = (a - o) . m, m = (b - a) x fw, o = eye + u ru + v rv:
@@ -94,17 +96,47 @@ PixelRays::Parts PixelRays::parts(Vec3 a, Vec3 b) const {
     return p;
 }
 
-EdgeFunction PixelRays::edge(Vec3 a, Vec3 b) const {
+EdgeFunction PixelRays::assemble(const Parts &p) const {
     // E = F + (2 px / W - 1) R + (1 - 2 py / H) U = (F - R + U) + px (2 R / W) + py (-2 U / H).
-    const Parts p = parts(a, b);
     EdgeFunction e;
     e.a = p.f - p.r + p.u;
-    e.b = p.r * (2.0 / width_);
-    e.c = -p.u * (2.0 / height_);
+    e.b = p.r * twoOverWidth_;
+    e.c = -p.u * twoOverHeight_;
     e.boundA = kEdgeRounding * (p.pf + p.pr + p.pu);
-    e.boundB = kEdgeRounding * p.pr * (2.0 / width_);
-    e.boundC = kEdgeRounding * p.pu * (2.0 / height_);
+    e.boundB = kEdgeRounding * p.pr * twoOverWidth_;
+    e.boundC = kEdgeRounding * p.pu * twoOverHeight_;
     return e;
+}
+
+EdgeFunction PixelRays::edge(Vec3 a, Vec3 b) const { return assemble(parts(a, b)); }
+
+void PixelRays::triangleEdges(const Vec3 (&p)[3], EdgeFunction (&edge)[3], double (&depth)[3]) const {
+    // parts() term for term (the same operations on the same doubles, so the same bits), with each vertex's
+    // offset w = p - eye (both parts' a - eye and b - eye in perspective, a - eye in orthographic, and
+    // depth()'s) and its absolute value taken once.
+    Vec3 w[3], wAbs[3];
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+        w[k] = p[k] - eye_;
+        wAbs[k] = absolute(w[k]);
+        depth[k] = dot(w[k], forward_);
+    }
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+        const int from = k == 2 ? 0 : k + 1, to = k == 0 ? 2 : k - 1; // (k + 1) % 3, (k + 2) % 3
+        Parts q;
+        if (!orthographic_) {
+            const Vec3 n = cross(w[from], w[to]), np = crossPermanentOfAbsolute(wAbs[from], wAbs[to]);
+            q.f = dot(n, forward_), q.r = dot(n, ru_), q.u = dot(n, rv_);
+            q.pf = dot(np, absForward_), q.pr = dot(np, absRu_), q.pu = dot(np, absRv_);
+        } else {
+            const Vec3 d = p[to] - p[from];
+            const Vec3 m = cross(d, forward_), mp = crossPermanentOfAbsolute(absolute(d), absForward_);
+            q.f = dot(w[from], m), q.r = -dot(ru_, m), q.u = -dot(rv_, m);
+            q.pf = dot(wAbs[from], mp), q.pr = dot(absRu_, mp), q.pu = dot(absRv_, mp);
+        }
+        edge[k] = assemble(q);
+    }
 }
 
 int PixelRays::perturbedEdgeSign(Vec3 a, Vec3 b, double px, double py) const {

@@ -46,6 +46,11 @@ class PixelRays {
 
     // The edge function of directed edge (a, b) in double, with its rounding bound.
     EdgeFunction edge(Vec3 a, Vec3 b) const;
+    // A triangle's three edge functions, edge[k] = edge(p[k + 1], p[k + 2]) (indices mod 3), and its vertices'
+    // depths, depth[k] = depth(p[k]), bit for bit the same as those calls: the per-vertex offsets from the eye
+    // and their absolute values are computed once instead of once per edge they belong to (a face set-up's
+    // work, once per face and frame).
+    void triangleEdges(const Vec3 (&p)[3], EdgeFunction (&edge)[3], double (&depth)[3]) const;
     // Exact sign of E_ab at p + (e, e^2): -1 or +1, or 0 when the edge function vanishes identically
     // (a == b, an edge through the eye in perspective or along the view direction in orthographic).
     int perturbedEdgeSign(Vec3 a, Vec3 b, double px, double py) const;
@@ -67,10 +72,12 @@ class PixelRays {
         double f, r, u, pf, pr, pu;
     };
     Parts parts(Vec3 a, Vec3 b) const;
+    EdgeFunction assemble(const Parts &p) const;
     bool orthographic_;
     Vec3 eye_, forward_, ru_, rv_;
     Vec3 absForward_, absRu_, absRv_; // their componentwise absolute values, for the rounding bounds
     double width_, height_;
+    double twoOverWidth_, twoOverHeight_; // 2 / W and 2 / H, the edge functions' pixel scales
 };
 
 } // namespace tetscan

@@ -26,96 +26,157 @@ bool ScreenTriangle::covers(double px, double py) const {
 
 namespace {
 
+// Unit roundoff of double.
+constexpr double kUnitRoundoff = 0x1p-53;
+
 // Columns are far inside this: guesses beyond it are clamped (the tests against lo and hi read them the same).
 constexpr double kGuessLimit = 2147483648.0; // 2^31
 
-// ceil(x) for rowSpan's column guesses, inline: std::ceil is a call into libm on baseline x86-64 (roundsd needs
-// SSE4.1), three per span. Exact for |x| <= 2^31 (truncation to an integer is exact there, then one step up if it
-// fell below x); beyond, and for NaN, a clamped value. A guess only chooses which columns the exact tests look
-// at first, so the span does not depend on it.
+// Adding and subtracting 2^52 rounds a double in [0, 2^51] to the nearest integer (the sum's unit in the
+// last place is 1; the difference is exact), without the libm call of std::nearbyint on baseline x86-64.
+constexpr double kRoundingShift = 0x1p52;
+
+// ceil(x) for narrowByExactSign's column guess, inline: std::ceil is a call into libm on baseline x86-64
+// (roundsd needs SSE4.1). Exact for |x| <= 2^31 (truncation to an integer is exact there, then one step up if
+// it fell below x); beyond, and for NaN, a clamped value. A guess only chooses which columns the exact tests
+// look at first, so the span does not depend on it.
 inline double ceilGuess(double x) {
     const double c = x >= -kGuessLimit ? (x <= kGuessLimit ? x : kGuessLimit) : -kGuessLimit; // NaN: -2^31
     const double t = double(int64_t(c));
     return t < c ? t + 1.0 : t;
 }
 
+// What narrowByGuess made of an edge on a row.
+enum class EdgeCut { Narrowed, Empty, Undecided };
+
+// finishRowSpan's first try for one edge, where rowSpan's crossing bound did not decide it: where b's sign is
+// certain, the perturbed sign is monotone in px with that sign (at a zero the perturbation p + (e, e^2)
+// takes the slope's sign), so the columns inside form a half-line, right of the crossing for b > 0, left
+// of it for b < 0. Its boundary column is guessed from the double crossing and confirmed by the double
+// values at the guess and the column before, against `bound`, which bounds the values' rounding at every
+// candidate centre (a value beyond it has the exact sign, and a nonzero exact sign is the perturbed one):
+// inside at one and outside at the other fixes the boundary; at an end of [lo, hi] the one column inside
+// the window decides. Narrows [lo, hi] and says Narrowed, or finds no column inside (Empty), or leaves the
+// edge to the exact sign (Undecided, [lo, hi] as it was).
+inline EdgeCut narrowByGuess(const EdgeFunction &e, double negInverseB, double bound, double py, int &lo, int &hi) {
+    if (!(std::fabs(e.b) > e.boundB)) return EdgeCut::Undecided;
+    const double row = e.a + e.c * py; // as covers() evaluates it: value = row + b px
+    // g = floor(x_e + 0.5) clamped to [lo, hi + 1]: the first centre right of x_e (the guess; a centre exactly
+    // at x_e is a tie that the tests below leave to the exact sign). Clamped in double first, so that the
+    // conversion is exact, and NaN (an overflowing quotient) lands on lo.
+    double x = row * negInverseB + 0.5;
+    const double loColumn = lo, endColumn = hi + 1;
+    x = x > loColumn ? x : loColumn;
+    x = x < endColumn ? x : endColumn;
+    const int g = int(x); // floor: x >= 0
+    const double pxG = g + 0.5, pxBefore = pxG - 1.0;
+    if (e.b > 0) {
+        // Inside for i >= the boundary: outside at g - 1 (unless g = lo) and inside at g (unless g = hi + 1,
+        // where outside at hi leaves nothing).
+        if (!(g == lo || row + e.b * pxBefore < -bound)) return EdgeCut::Undecided;
+        if (g > hi) return EdgeCut::Empty;
+        if (!(row + e.b * pxG > bound)) return EdgeCut::Undecided;
+        lo = g;
+    } else {
+        // Inside for i < the boundary: outside at g (unless g = hi + 1) and inside at g - 1 (unless g = lo,
+        // where outside at lo leaves nothing).
+        if (!(g > hi || row + e.b * pxG < -bound)) return EdgeCut::Undecided;
+        if (g == lo) return EdgeCut::Empty;
+        if (!(row + e.b * pxBefore > bound)) return EdgeCut::Undecided;
+        hi = g - 1;
+    }
+    return EdgeCut::Narrowed;
+}
+
 } // namespace
 
 bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &last) const {
     if (orientation == 0 || j < rowBegin || j >= rowEnd) return false;
+    const int loColumn = std::max(colFrom, colBegin), hiColumn = std::min(colTo, colEnd) - 1;
+    if (loColumn > hiColumn) return false;
     const double py = j + 0.5;
-    int lo = std::max(colFrom, colBegin), hi = std::min(colTo, colEnd) - 1;
     // Along a row each edge function is linear in px, so each edge admits an interval of columns and the
-    // span is their intersection. The perturbed sign is monotone in px too, so an edge's boundary column is
-    // found from the double crossing x_e = -row / b, checked with the (filtered) exact sign; where rounding
-    // makes x_e meaningless (b near 0) a bisection on the exact sign finds it all the same.
-    // Columns and rows here are never negative (px, py >= 0.5), so the bound of insideEdge is
-    // rowBound + boundB px, its row part taken once per edge.
-    for (int k = 0; k < 3 && lo <= hi; ++k) {
+    // span is their intersection, narrowed edge by edge (lo <= hi throughout: an edge that empties it ends
+    // the call). Columns are held as doubles (small integers, exact) so that the guesses need no
+    // conversions. Where crossingMargin holds (completeSetup: b's sign certain and a bound delta on the
+    // distance between the double crossing x_e = row * negInverseB and the exact one x*), x_e clamped to
+    // [lo, hi + 1] and farther than delta from every centre puts x* strictly between the same two centres:
+    // its nearest integer g is the boundary column, the first inside for b > 0 (inside right of x*) and
+    // the first outside for b < 0, and no centre of the row is a tie. Clamped, x_e <= lo puts x* left of
+    // lo's centre and x_e >= hi + 1 right of hi's (delta bounds the error over all of those x_e, see
+    // completeSetup). Elsewhere (a centre within delta of x_e, b's sign not certain) finishRowSpan decides
+    // from the filtered values and the exact sign: a call only there (a tail call), so that this common
+    // path keeps everything in registers.
+    double lo = loColumn, hi = hiColumn;
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
         const EdgeFunction &e = edge[k];
         const double row = e.a + e.c * py;
-        const double rowBound = e.boundA + e.boundC * py;
-        auto inside = [&](int i) {
-            const double px = i + 0.5;
-            return insideEdge(k, row + e.b * px, rowBound + e.boundB * px, px, py);
-        };
-        // Fast path: b's sign is certain, so the inside half-line is known (right of x_e iff b > 0), and the
-        // boundary column is the one next to x_e unless the filtered exact test at it says otherwise.
-        if (std::fabs(e.b) > e.boundB) {
-            // First centre at or right of x_e, by the reciprocal (a guess: the exact tests decide).
-            const double guess = ceilGuess(row * negInverseB[k] - 0.5);
-            if (e.b > 0) {
-                // Inside for i >= the boundary column.
-                if (guess <= lo) {
-                    if (inside(lo)) continue;
-                } else if (guess > hi) {
-                    if (!inside(hi)) return false;
-                } else if (inside(int(guess)) && !inside(int(guess) - 1)) {
-                    lo = int(guess);
-                    continue;
-                }
-            } else {
-                // Inside for i < the boundary column.
-                if (guess > hi) {
-                    if (inside(hi)) continue;
-                } else if (guess <= lo) {
-                    if (!inside(lo)) return false;
-                } else if (inside(int(guess) - 1) && !inside(int(guess))) {
-                    hi = int(guess) - 1;
-                    continue;
-                }
-            }
+        double x = row * negInverseB[k];
+        const double end = hi + 1.0;
+        // Clamped so that NaN stays NaN (and then fails the margin test); it cannot occur where the margin
+        // holds (completeSetup), but the test does not rely on that.
+        x = x < lo ? lo : x;
+        x = x > end ? end : x;
+        const double g = (x + kRoundingShift) - kRoundingShift; // x in [0, 2^31]
+        if (!(std::fabs(x - g) < crossingMargin[k])) return finishRowSpan(k, py, int(lo), int(hi), first, last);
+        if (e.b > 0) {
+            if (g > hi) return false; // x* right of every centre
+            lo = g;
+        } else {
+            if (!(g > lo)) return false; // x* left of every centre
+            hi = g - 1.0;
         }
-        // General case: the sides at both ends, then the boundary between them by bisection (x_e first).
-        const bool inLo = inside(lo);
-        if (lo == hi) {
-            if (!inLo) return false;
-            continue;
-        }
-        const bool inHi = inside(hi);
-        if (inLo == inHi) {
-            if (!inLo) return false;
-            continue;
-        }
-        // The first column whose side differs from lo's lies in (L, H]: inside(L) == inLo != inside(H).
-        int L = lo, H = hi;
-        auto probe = [&](int i) { (inside(i) == inLo ? L : H) = i; };
-        const double guess = ceilGuess(row * negInverseB[k] - 0.5); // as above (clamped if b = 0)
-        if (guess > L && guess < H) {
-            const int g = int(guess);
-            probe(g);
-            const int neighbour = H == g ? g - 1 : g + 1;
-            if (neighbour > L && neighbour < H) probe(neighbour);
-        }
-        while (H - L > 1) probe(L + (H - L) / 2);
-        if (inLo)
-            hi = L;
-        else
-            lo = H;
     }
-    if (lo > hi) return false;
+    first = int(lo);
+    last = int(hi);
+    return true;
+}
+
+bool ScreenTriangle::finishRowSpan(int k, double py, int lo, int hi, int &first, int &last) const {
+    if (!narrowByExactSign(k, py, lo, hi)) return false;
+    for (++k; k < 3; ++k) {
+        const EdgeCut cut = narrowByGuess(edge[k], negInverseB[k], edgeBound[k], py, lo, hi);
+        if (cut == EdgeCut::Empty) return false;
+        if (cut == EdgeCut::Undecided && !narrowByExactSign(k, py, lo, hi)) return false;
+    }
     first = lo;
     last = hi;
+    return true;
+}
+
+bool ScreenTriangle::narrowByExactSign(int k, double py, int &lo, int &hi) const {
+    const EdgeFunction &e = edge[k];
+    const double row = e.a + e.c * py;
+    // Columns and rows here are never negative (px, py >= 0.5), so the bound of insideEdge is
+    // rowBound + boundB px, its row part taken once.
+    const double rowBound = e.boundA + e.boundC * py;
+    auto inside = [&](int i) {
+        const double px = i + 0.5;
+        return insideEdge(k, row + e.b * px, rowBound + e.boundB * px, px, py);
+    };
+    // The sides at both ends, then the boundary between them by bisection (x_e first). The perturbed sign is
+    // monotone in px whatever b's sign (when b is exactly 0 it is constant along the row), so the inside
+    // columns are an interval reaching one end of [lo, hi] or none.
+    const bool inLo = inside(lo);
+    if (lo == hi) return inLo;
+    const bool inHi = inside(hi);
+    if (inLo == inHi) return inLo;
+    // The first column whose side differs from lo's lies in (L, H]: inside(L) == inLo != inside(H).
+    int L = lo, H = hi;
+    auto probe = [&](int i) { (inside(i) == inLo ? L : H) = i; };
+    const double guess = ceilGuess(row * negInverseB[k] - 0.5); // clamped if b = 0
+    if (guess > L && guess < H) {
+        const int g = int(guess);
+        probe(g);
+        const int neighbour = H == g ? g - 1 : g + 1;
+        if (neighbour > L && neighbour < H) probe(neighbour);
+    }
+    while (H - L > 1) probe(L + (H - L) / 2);
+    if (inLo)
+        hi = L;
+    else
+        lo = H;
     return true;
 }
 
@@ -152,8 +213,6 @@ bool candidatePixels(double lo, double hi, int n, int &begin, int &end) {
     return true;
 }
 
-// Unit roundoff of double.
-constexpr double kUnitRoundoff = 0x1p-53;
 // project()'s rounding, in units of kUnitRoundoff times its inputs' magnitudes (derivation at
 // TriangleSetup::projectVertex): 6 for the dot products with the rounded offset, a few for the camera
 // basis being orthonormal only to rounding (the rays are defined on it), doubled for safety.
@@ -270,21 +329,55 @@ bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
     return true;
 }
 
+namespace {
+
+// rowSpan's crossingMargin for edge e (its b, c flipped to the face's orientation, negInverseB = -1 / b, and
+// bound, which bounds |row - A| at every candidate row, row = a + c py in double and A its exact value at
+// px = 0): 0.5 - delta, delta a bound on |x_e - x*| for the double crossing x_e = row * negInverseB, |x_e| <=
+// colEnd, and the exact one x* = -A / B (B the exact slope, |b - B| <= boundB); not above 0 (or NaN: never
+// met) where that does not hold. With rho = boundB / |b| <= 1/2:
+//   |A / B - row / b| = |A (b - B) + B (row - A)| / |B b| <= |x*| rho + bound / |b|, and x_e = -(row / b)
+//   (1 + e1) (1 + e2) (the quotient and the product, |e| <= u) adds at most 2.0001 u |x_e|; with |x*| <=
+//   |x_e| + delta, delta (1 - rho) <= (rho + 2.0001 u) |x_e| + bound / |b|, so for |x_e| <= colEnd
+//   delta <= 2 (rho + 2.0001 u) colEnd + 2 bound / |b|, below the (4 rho + 16 u) colEnd + 2 bound / |b| taken.
+// Beyond colEnd (or below 0) the same inequality puts x* farther out than x_e less a fraction of |x_e|
+// (its factor 2 (rho + 2.0001 u) < 1), so a clamped x_e still lies on the same side of every candidate
+// centre as x*. For rho above 1/4 the delta taken exceeds 1/2 (colEnd >= 1) and the margin is negative:
+// the derivation's rho <= 1/2 needs no test. The computed delta is taken 1/64 larger, which covers the few roundings of its own
+// evaluation (each relative u), plus 2^-52 for the rounding of 0.5 - delta (at most 2^-54). `row` must be
+// finite where the margin holds (the derivation needs |row - A| <= bound), which |a| + |c| pyFar finite
+// ensures.
+double crossingMargin(const EdgeFunction &e, double negInverseB, double bound, int colEnd, double pyFar) {
+    // b = 0 (inverseSlope infinite) gives a margin of -infinity or NaN, a NaN bound a NaN one: never met.
+    if (!std::isfinite(std::fabs(e.a) + std::fabs(e.c) * pyFar)) return -1.0;
+    const double inverseSlope = std::fabs(negInverseB);
+    const double rho = e.boundB * inverseSlope;
+    const double delta =
+        ((4 * rho + 16 * kUnitRoundoff) * colEnd + 2 * bound * inverseSlope) * (1 + 1.0 / 64) + 0x1p-52;
+    return 0.5 - delta;
+}
+
+} // namespace
+
 void TriangleSetup::completeSetup(const RenderTriangle &tri, ScreenTriangle &st) const {
     const Camera &cam = camera_;
-    for (int k = 0; k < 3; ++k) st.depth[k] = rays_.depth(tri.p[k]); // as bounds() computes them
+    // The vertex depths as bounds() computes them, and edge[k] = rays_.edge(p[k + 1], p[k + 2]), sharing
+    // the vertices' offsets from the eye.
+    rays_.triangleEdges(tri.p, st.edge, st.depth);
+    // Where the window bound is taken (rowSpan reads no centre beyond it).
+    const double pxFar = st.colEnd - 0.5, pyFar = st.rowEnd - 0.5;
     for (int k = 0; k < 3; ++k) {
-        EdgeFunction e = rays_.edge(tri.p[(k + 1) % 3], tri.p[(k + 2) % 3]);
+        EdgeFunction &e = st.edge[k];
         if (st.orientation < 0) e.a = -e.a, e.b = -e.b, e.c = -e.c;
-        st.edge[k] = e;
         st.negInverseB[k] = -1.0 / e.b;
+        st.edgeBound[k] = (e.boundA + e.boundB * pxFar) + e.boundC * pyFar; // covers()'s expression there
+        st.crossingMargin[k] = crossingMargin(e, st.negInverseB[k], st.edgeBound[k], st.colEnd, pyFar);
     }
     st.source = &tri;
     st.rays = &rays_;
     st.faceId = tri.faceId;
 
-    const Vec3 fw = cam.forward();
-    const Vec3 ru = cam.right() * cam.halfWidth(), rv = cam.up() * cam.halfHeight();
+    const Vec3 fw = forward_, ru = ru_, rv = rv_;
     // The face's linear field s0 + g . (x - p0), g its gradient in the face's plane, along the ray o + t d
     // with (perspective) o = eye, d = fw + u ru + v rv or (orthographic) o = eye + u ru + v rv, d = fw:
     // s = sEye + g . (o - eye) + t g . d.

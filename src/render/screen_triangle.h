@@ -30,6 +30,14 @@ struct ScreenTriangle {
     // is positive inside: its value at a covered pixel is the (unnormalised) barycentric weight of vertex k.
     EdgeFunction edge[3];
     double negInverseB[3]; // -1 / edge[k].b: x_e = row * negInverseB, the double guess of an edge's crossing
+    // A bound on edge k's rounding at every candidate centre: its bound (EdgeFunction) at the farthest one,
+    // (colEnd - 0.5, rowEnd - 0.5), which is at least the bound at any other (px, py > 0, rounding monotone).
+    double edgeBound[3];
+    // 0.5 minus a bound on the distance between edge k's crossing of a row in double (row * negInverseB) and
+    // the exact one, valid on every candidate row; not above 0, or NaN, where no bound below 1/2 is derived
+    // (b's sign not certain, b = 0).
+    // A crossing farther than that bound from every centre decides the edge's columns on that row (rowSpan).
+    double crossingMargin[3];
     double depth[3];        // depth of each vertex along the forward axis (the ray parameter of a crossing)
     int orientation = 0;    // exact orientation sign (PixelRays::orientation); 0 covers nothing
     // Candidate pixels: rows [rowBegin, rowEnd) and columns [colBegin, colEnd) whose centres lie in the
@@ -67,6 +75,11 @@ struct ScreenTriangle {
         return exactInsideEdge(k, px, py);
     }
     bool exactInsideEdge(int k, double px, double py) const;
+    // rowSpan's general case for edge k on the row at py: narrows [lo, hi] (lo <= hi) to the columns inside
+    // the edge by the filtered exact sign at both ends and a bisection between them; false if none is.
+    bool narrowByExactSign(int k, double py, int &lo, int &hi) const;
+    // rowSpan from edge k on, which its common case left undecided, with the window [lo, hi] narrowed so far.
+    bool finishRowSpan(int k, double py, int lo, int hi, int &first, int &last) const;
 };
 
 // What TriangleSetup::bounds decides about a face that completeSetup needs (fields of ScreenTriangle): its
@@ -132,6 +145,9 @@ class TriangleSetup {
     double nearDepth_; // the near plane's distance in front of the eye (0 for orthographic)
     // Divisions of projectVertex's bound by camera constants, the same expressions evaluated once.
     double inverseHalfWidth_ = 1 / camera_.halfWidth(), inverseHalfHeight_ = 1 / camera_.halfHeight();
+    // completeSetup's camera vectors (the rays' fw, ru = right * halfWidth, rv = up * halfHeight), the same
+    // expressions evaluated once.
+    Vec3 forward_ = camera_.forward(), ru_ = camera_.right() * camera_.halfWidth(), rv_ = camera_.up() * camera_.halfHeight();
 };
 
 } // namespace tetscan
