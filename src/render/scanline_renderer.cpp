@@ -84,6 +84,9 @@ constexpr size_t kPrefetchAhead = 6;
 // Prefetches every cache line of *object.
 template <class T> inline void prefetchLines(const T *object) {
     const char *p = reinterpret_cast<const char *>(object);
+    // Unrolled: a constant count of lines, each one prefetch with an immediate offset (GCC -O2 kept the loop, three
+    // more instructions per line).
+#pragma GCC unroll 16
     for (size_t offset = 0; offset < sizeof(T); offset += 64) __builtin_prefetch(p + offset);
 }
 
@@ -136,6 +139,78 @@ void repairTies(Crossing *z, size_t m, const SpanInRow *spans) {
         }
         k = end;
     }
+}
+
+// What walkRay reads besides the crossings: the row's spans and their topology, the row's fields at this pixel
+// (fieldAt[offset] is a span's crossing here), the pixel's u and ray length per unit of t, whether the eye is
+// inside the mesh, and whether the scalar is per cell.
+struct RayWalkInput {
+    const SpanInRow *span;
+    const SpanTopology *topology;
+    const double *fieldAt;
+    double u, segmentScale;
+    bool eyeInside, cellData;
+};
+struct RayWalk {
+    int32_t start;     // the tet the ray starts in (kOutside unless the eye is inside)
+    bool ordered, tie; // each crossing continues the tet chain; some successor lies within the tie tolerance
+    size_t segments;
+};
+
+// Walks the pixel's crossings z[0 .. m) front to back, writing the inside segments, and checks the chain. Inside or
+// outside is decided by the parity of boundary crossings, which the watertight coverage rule counts exactly: the eye
+// is inside iff the ray crosses the boundary an odd number of times. The tet chain (from -> to) serves cell values
+// and the consistency check: a consistent crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) =
+// -h(start); walked in order, each crossing must leave the tet the next enters. The tie test: repairTies has a
+// group to reorder exactly when some crossing's successor lies within the tie tolerance of it (the same expression
+// as its group limit), so a pixel without one needs no separate scan. A function of its own, so that its inputs are
+// parameters (registers) rather than a closure's members, which the segment stores could alias.
+RayWalk walkRay(const Crossing *z, size_t m, const RayWalkInput &in, RaySegment *segments) {
+    const SpanInRow *const span = in.span;
+    const SpanTopology *const topology = in.topology;
+    const double *const fieldAt = in.fieldAt;
+    const double scale = in.segmentScale;
+    const bool cellData = in.cellData;
+    bool inside = in.eyeInside;
+    const SpanInRow *q = &span[z[0].span]; // the span of z[k]
+    const int32_t start = inside ? q->fromTet : kOutside;
+    bool ordered = q->fromTet == start, tie = false;
+    size_t count = 0;
+    auto add = [&](double sFront, double sBack, double length) {
+        RaySegment &seg = segments[count++];
+        seg.sFront = sFront;
+        seg.sBack = sBack;
+        seg.length = length;
+    };
+    double t = z[0].t, s = fieldAt[q->offset]; // z[k]'s depth and field
+    if (inside) {
+        // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
+        const SpanTopology &tp = topology[z[0].span];
+        const double s0 = cellData ? tp.cellFrom : s - t * (tp.fromRow + tp.fromPerU * in.u);
+        const double s1 = cellData ? tp.cellFrom : s;
+        add(s0, s1, t * scale);
+    }
+    for (size_t k = 0; k + 1 < m; ++k) {
+        const Crossing &next = z[k + 1];
+        const SpanInRow *qNext = &span[next.span];
+        const double tNext = next.t, sNext = fieldAt[qNext->offset];
+        tie |= tNext <= t + kTieTolerance * (t + 1.0);
+        ordered &= q->toTet == qNext->fromTet;
+        inside ^= q->boundary != 0; // a boundary face
+        if (inside) { // else a gap in a non-convex mesh, which contributes nothing
+            const double len = std::max(tNext - t, 0.0) * scale;
+            if (cellData) {
+                const double cell = topology[z[k].span].cellTo;
+                add(cell, cell, len);
+            } else {
+                add(s, sNext, len);
+            }
+        }
+        q = qNext;
+        t = tNext;
+        s = sNext;
+    }
+    return RayWalk{start, ordered, tie, count};
 }
 
 } // namespace
@@ -589,72 +664,14 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // span records above; the array only grows).
             if (raySegments.size() < m) raySegments.resize(m);
             RaySegment *const segments = raySegments.data();
-            // Inside or outside is decided by the parity of boundary crossings, which the watertight
-            // coverage rule counts exactly: the eye is inside iff the ray crosses the boundary an odd number
-            // of times. The tet chain (from -> to) serves cell values and the consistency check: a consistent
-            // crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) = -h(start); walked in
-            // order, each crossing must leave the tet the next enters.
-            struct Walk {
-                int32_t start;
-                bool ordered, tie;
-                size_t segments;
-            };
-            // One walk builds the segments and tests each pair of successive crossings for a tie: repairTies
-            // has a group to reorder exactly when some crossing's successor lies within the tie tolerance of it
-            // (the same expression as its group limit), so a pixel without one needs no separate scan, and a
-            // pixel with one is repaired and walked again. (Its state is local, so that it stays in registers.)
-            // The walk's inputs are copied into locals first: the segment stores could alias anything the lambda
-            // reads through a reference, which would make the compiler load it again after every segment.
-            const bool cellData = cellData_;
-            const double segmentScale = dirLength;
-            const double *const fieldAt = rowS + i; // fieldAt[offset]: a span's crossing at this pixel
-            const size_t boundaryParity = seenBoundaryCrossings & 1;
-            auto walk = [z, m, span, fieldAt, segments, cellData, segmentScale, boundaryParity, u, &topology]() {
-                bool inside = boundaryParity != 0;
-                const SpanInRow *q = &span[z[0].span]; // the span of z[k]
-                const int32_t start = inside ? q->fromTet : kOutside;
-                bool ordered = q->fromTet == start, tie = false;
-                size_t count = 0;
-                auto add = [&](double sFront, double sBack, double length) {
-                    RaySegment &seg = segments[count++];
-                    seg.sFront = sFront;
-                    seg.sBack = sBack;
-                    seg.length = length;
-                };
-                double t = z[0].t, s = fieldAt[q->offset]; // z[k]'s depth and field
-                if (inside) {
-                    // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
-                    const SpanTopology &tp = topology[z[0].span];
-                    const double s0 = cellData ? tp.cellFrom : s - t * (tp.fromRow + tp.fromPerU * u);
-                    const double s1 = cellData ? tp.cellFrom : s;
-                    add(s0, s1, t * segmentScale);
-                }
-                for (size_t k = 0; k + 1 < m; ++k) {
-                    const Crossing &next = z[k + 1];
-                    const SpanInRow *qNext = &span[next.span];
-                    const double tNext = next.t, sNext = fieldAt[qNext->offset];
-                    tie |= tNext <= t + kTieTolerance * (t + 1.0);
-                    ordered &= q->toTet == qNext->fromTet;
-                    inside ^= q->boundary != 0; // a boundary face
-                    if (inside) { // else a gap in a non-convex mesh, which contributes nothing
-                        const double len = std::max(tNext - t, 0.0) * segmentScale;
-                        if (cellData) {
-                            const double cell = topology[z[k].span].cellTo;
-                            add(cell, cell, len);
-                        } else {
-                            add(s, sNext, len);
-                        }
-                    }
-                    q = qNext;
-                    t = tNext;
-                    s = sNext;
-                }
-                return Walk{start, ordered, tie, count};
-            };
-            Walk walked = walk();
+            // One walk builds the segments and tests each pair of successive crossings for a tie (walkRay); a
+            // pixel with one is repaired and walked again.
+            const RayWalkInput input{span, topology.data(), rowS + i, u, dirLength, (seenBoundaryCrossings & 1) != 0,
+                                     cellData_};
+            RayWalk walked = walkRay(z, m, input, segments);
             if (walked.tie) {
                 repairTies(z, m, span);
-                walked = walk();
+                walked = walkRay(z, m, input, segments);
             }
             const int32_t start = walked.start;
             const bool ordered = walked.ordered;
