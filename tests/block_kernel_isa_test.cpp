@@ -34,6 +34,9 @@ std::vector<Isa> referenceIsas() {
 
 const char *isaName(Isa isa) { return isa == Isa::kBaseline ? "baseline" : isa == Isa::kAvx2 ? "avx2" : "avx512"; }
 
+// The AVX-512 kernel's instructions trap on a CPU (or OS) without them, so its comparisons can only run where they
+// exist; elsewhere the skip says why, and the other tests here and in integrator_test still compare the AVX2 and
+// baseline kernels.
 #define SKIP_WITHOUT_AVX512()                                                                                        \
     do {                                                                                                              \
         if (!AccurateIntegrator::avx512Available())                                                                  \

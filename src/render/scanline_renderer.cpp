@@ -36,7 +36,6 @@ struct SpanTopology {
     double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
     double cellFrom, cellTo;
     uint64_t chainStep; // tetHash(toTet) - tetHash(fromTet), for the chain check
-    bool boundary;      // one side is outside the mesh
 };
 
 // One crossing of the current pixel's z-list: its depth and the span it belongs to (16 bytes, so that the
@@ -53,18 +52,16 @@ inline bool crossingBefore(const Crossing &a, const Crossing &b) {
 // The same as a function object, so that std::sort and std::merge inline the comparisons.
 constexpr auto before = [](const Crossing &a, const Crossing &b) { return crossingBefore(a, b); };
 
+// Puts c into the sorted z[0 .. n), which becomes the sorted z[0 .. n]: O(1) when c belongs at the end.
+inline void insertSorted(Crossing *z, size_t n, Crossing c) {
+    size_t at = n;
+    for (; at > 0 && crossingBefore(c, z[at - 1]); --at) z[at] = z[at - 1];
+    z[at] = c;
+}
+
 // Sorts [z, z + n) by crossingBefore: O(n) when the order barely changes.
 inline void insertionSort(Crossing *z, size_t n) {
-    for (size_t a = 1; a < n; ++a) {
-        if (!crossingBefore(z[a], z[a - 1])) continue;
-        const Crossing c = z[a];
-        size_t k = a;
-        do {
-            z[k] = z[k - 1];
-            --k;
-        } while (k > 0 && crossingBefore(c, z[k - 1]));
-        z[k] = c;
-    }
+    for (size_t a = 1; a < n; ++a) insertSorted(z, a, z[a]);
 }
 
 // A 64-bit hash of a tet id (0 for the outside), for the order-independent chain check.
@@ -262,9 +259,8 @@ struct ScanlineRenderer::RowScratch {
     std::vector<ScreenTriangle> slots; // the strip's screen triangles, reused once a face has ended
     std::vector<uint32_t> freeSlots, active; // slot numbers
     std::vector<SpanInRow> spans;            // the row's spans
-    std::vector<SpanJob> jobs;               // the same, for spanCrossings
+    std::vector<SpanJob> jobs;               // the same for spanCrossings, with their first covered columns
     std::vector<SpanTopology> topology;
-    std::vector<int> firsts;            // their first covered columns
     std::vector<Crossing> starts;       // a crossing ready for each span (face id and span filled in)
     std::vector<double> crossingT, crossingS; // every crossing of the row, span after span (SpanInRow::offset)
     std::vector<uint32_t> spanOrder;    // spans bucket-sorted by left end
@@ -473,7 +469,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     std::vector<SpanInRow> &spans = scratch.spans;
     std::vector<SpanJob> &jobs = scratch.jobs;
     std::vector<SpanTopology> &topology = scratch.topology;
-    std::vector<int> &firsts = scratch.firsts;
     std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
                           &merged = scratch.merged;
     std::vector<double> &crossingT = scratch.crossingT, &crossingS = scratch.crossingS;
@@ -511,7 +506,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             spans.resize(size);
             jobs.resize(size);
             topology.resize(size);
-            firsts.resize(size);
             starts.resize(size);
         }
         uint32_t spanCount = 0;
@@ -541,8 +535,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             tp.cellFrom = st.cellFrom;
             tp.cellTo = st.cellTo;
             tp.chainStep = tetHash(st.toTet) - tetHash(st.fromTet);
-            tp.boundary = st.fromTet == kOutside || st.toTet == kOutside;
-            firsts[spanCount] = first;
             Crossing &c = starts[spanCount];
             c.t = 0.0;
             c.faceId = st.faceId;
@@ -564,7 +556,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);
-        for (uint32_t k = 0; k < spanCount; ++k) ++xBucket[size_t(firsts[k] - region.x0)];
+        for (uint32_t k = 0; k < spanCount; ++k) ++xBucket[size_t(jobs[k].first - region.x0)];
         {
             uint32_t sum = 0;
             for (auto &c : xBucket) {
@@ -579,7 +571,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         // together, the later ones in that list tend to lie in front (on Blunt Fin 68% to 94% of adjacent pairs
         // are in front-to-back order this way round, by view and group size), so the sort below finds them
         // nearly in order. Which order cannot change a pixel: the sort's (t, face id) order is strict.
-        for (uint32_t k = spanCount; k-- > 0;) spanOrder[fill[size_t(firsts[k] - region.x0)]++] = k;
+        for (uint32_t k = spanCount; k-- > 0;) spanOrder[fill[size_t(jobs[k].first - region.x0)]++] = k;
 
         zlist.clear();
         // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
@@ -594,7 +586,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // Empty pixels cost nothing: jump to the next span's start.
             if (zlist.empty()) {
                 if (nextSpan == spanOrder.size()) break;
-                i = std::max(i, firsts[spanOrder[nextSpan]]);
+                i = std::max(i, jobs[spanOrder[nextSpan]].first);
             }
             // Intra-scanline coherence: delete the spans that ended, insert those that start here, take each
             // crossing's depth at this pixel (computed from fixed origins with its span) and restore the order.
@@ -607,23 +599,21 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 Crossing c = live[k];
                 const SpanInRow &q = span[c.span];
                 if (q.last < i) { // its span ended
-                    boundaryCrossings -= topology[c.span].boundary ? 1 : 0;
+                    boundaryCrossings -= size_t(q.boundary);
                     chainSum -= topology[c.span].chainStep;
                     continue;
                 }
                 c.t = rowT[q.offset + i];
-                size_t at = n++;
-                for (; at > 0 && crossingBefore(c, live[at - 1]); --at) live[at] = live[at - 1];
-                live[at] = c;
+                insertSorted(live, n++, c);
             }
             zlist.resize(n);
             added.clear();
-            while (nextSpan < spanOrder.size() && firsts[spanOrder[nextSpan]] == i) {
+            while (nextSpan < spanOrder.size() && jobs[spanOrder[nextSpan]].first == i) {
                 const uint32_t id = spanOrder[nextSpan++];
                 Crossing c = starts[id];
                 c.t = rowT[span[id].offset + i];
                 added.push_back(c);
-                boundaryCrossings += topology[id].boundary ? 1 : 0;
+                boundaryCrossings += size_t(span[id].boundary);
                 chainSum += topology[id].chainStep;
             }
             // Those starting here (about a dozen per pixel on Blunt Fin, against some 80 kept) are sorted apart and
@@ -645,7 +635,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             uint64_t seenChainSum = chainSum;
             for (; seen < zlist.size() && zlist[seen].t < nearDepth; ++seen) {
                 const SpanTopology &tp = topology[zlist[seen].span]; // not seen: out of the chain sums
-                seenBoundaryCrossings -= tp.boundary ? 1 : 0;
+                seenBoundaryCrossings -= size_t(span[zlist[seen].span].boundary);
                 seenChainSum -= tp.chainStep;
             }
             if (seen == zlist.size()) continue;

@@ -855,11 +855,24 @@ struct AccurateIntegrator::BlockKernel {
               double terminateBelow) {
         return run<Isa::kAvx512, 2 * kLanes>(self, segments, count, acc, terminateBelow);
     }
+    // The run function of `isa` (which the CPU must have).
+    static size_t runOn(BlockIsa isa, const AccurateIntegrator &self, const RaySegment *segments, size_t count,
+                        Rgba &acc, double terminateBelow) {
+        switch (isa) {
+        case BlockIsa::kAvx512: return runAvx512(self, segments, count, acc, terminateBelow);
+        case BlockIsa::kAvx2: return runAvx2(self, segments, count, acc, terminateBelow);
+        default: return runBaseline(self, segments, count, acc, terminateBelow);
+        }
+    }
 };
 
 bool AccurateIntegrator::avx2Available() {
     __builtin_cpu_init(); // needed when this runs before main (a static integrator)
     return __builtin_cpu_supports("avx2");
+}
+
+AccurateIntegrator::BlockIsa AccurateIntegrator::bestBlockIsa() {
+    return avx512Available() ? BlockIsa::kAvx512 : avx2Available() ? BlockIsa::kAvx2 : BlockIsa::kBaseline;
 }
 
 bool AccurateIntegrator::avx512Available() {
@@ -878,25 +891,12 @@ bool isaAvailable(AccurateIntegrator::BlockIsa isa) {
     }
     return false;
 }
-// The block path's instruction set for addSegments: the widest the CPU has (the same bits on each), decided once.
-AccurateIntegrator::BlockIsa bestIsa() {
-    static const AccurateIntegrator::BlockIsa best = AccurateIntegrator::avx512Available()
-                                                         ? AccurateIntegrator::BlockIsa::kAvx512
-                                                         : AccurateIntegrator::avx2Available()
-                                                               ? AccurateIntegrator::BlockIsa::kAvx2
-                                                               : AccurateIntegrator::BlockIsa::kBaseline;
-    return best;
-}
 } // namespace
 
 size_t AccurateIntegrator::addSegmentsWith(BlockIsa isa, const RaySegment *segments, size_t count, Rgba &acc,
                                            double terminateBelow) const {
     TETSCAN_CHECK(isaAvailable(isa));
-    switch (isa) {
-    case BlockIsa::kAvx512: return BlockKernel::runAvx512(*this, segments, count, acc, terminateBelow);
-    case BlockIsa::kAvx2: return BlockKernel::runAvx2(*this, segments, count, acc, terminateBelow);
-    default: return BlockKernel::runBaseline(*this, segments, count, acc, terminateBelow);
-    }
+    return BlockKernel::runOn(isa, *this, segments, count, acc, terminateBelow);
 }
 
 size_t AccurateIntegrator::blockSegmentColors(BlockIsa isa, const RaySegment *segments, size_t count, Rgba *out,
@@ -911,9 +911,7 @@ size_t AccurateIntegrator::blockSegmentColors(BlockIsa isa, const RaySegment *se
 
 size_t AccurateIntegrator::addSegments(const RaySegment *segments, size_t count, Rgba &acc,
                                        double terminateBelow) const {
-    if (!useAvx2_) return BlockKernel::runBaseline(*this, segments, count, acc, terminateBelow);
-    return bestIsa() == BlockIsa::kAvx512 ? BlockKernel::runAvx512(*this, segments, count, acc, terminateBelow)
-                                          : BlockKernel::runAvx2(*this, segments, count, acc, terminateBelow);
+    return BlockKernel::runOn(blockIsa_, *this, segments, count, acc, terminateBelow);
 }
 
 } // namespace tetscan

@@ -354,7 +354,7 @@ const AccurateIntegrator::FastRules &AccurateIntegrator::fastRulesInstance() {
 
 AccurateIntegrator::AccurateIntegrator(const TransferFunction &tf)
     : table_(tf), extinction_(ExtinctionTable::instance()), fastRules_(fastRulesInstance()),
-      invUnitDistance_(1 / tf.unitDistance()), useAvx2_(avx2Available()) {
+      invUnitDistance_(1 / tf.unitDistance()), blockIsa_(bestBlockIsa()) {
     quadratureTables(); // build the static tables now, not inside the first render
 }
 

@@ -117,6 +117,8 @@ class AccurateIntegrator final : public SegmentIntegrator {
     enum class BlockIsa { kBaseline, kAvx2, kAvx512 }; // kAvx512: two blocks per pass (avx512f, dq and vl)
     static bool avx2Available();
     static bool avx512Available();
+    // The widest of the three this CPU can run (all give the same bits).
+    static BlockIsa bestBlockIsa();
     size_t addSegmentsWith(BlockIsa isa, const RaySegment *segments, size_t count, Rgba &acc,
                            double terminateBelow) const;
     // The block path's own (C, A) of each segment, as addSegments composites them (`contributes[i]` false:
@@ -160,7 +162,7 @@ class AccurateIntegrator final : public SegmentIntegrator {
     static const FastRules &fastRulesInstance();
     const FastRules &fastRules_;
     double invUnitDistance_;
-    bool useAvx2_;
+    BlockIsa blockIsa_; // the block path's instruction set: the widest this CPU has (bestBlockIsa)
 };
 
 } // namespace tetscan
