@@ -27,6 +27,9 @@ using test::drawTriangle;
 // crossings beyond it, which take the plane depth.
 constexpr double kWeightConditioning = 1e-9;
 
+// The unit roundoff of double, 2^-53.
+constexpr double kUnit = 0x1p-53;
+
 // Entries written past a span (whole groups of four), as span_crossings.h documents.
 constexpr int kPadding = 3;
 // A value no crossing takes (a NaN with a payload), to see what was written.
@@ -56,7 +59,7 @@ RowCrossings crossingsOf(SpanIsa isa, const ScreenTriangle &st, int j, int heigh
     out.s.assign(size, kUnwritten);
     const SpanJob job{&st, margin - first, first, last};
     const double v = 1.0 - (2.0 * j + 1.0) / height;
-    spanCrossings(isa, &job, 1, j + 0.5, v, width, out.t.data(), out.s.data());
+    spanCrossings(isa, &job, 1, j + 0.5, v, SpanColumns(width), out.t.data(), out.s.data());
     return out;
 }
 
@@ -72,8 +75,10 @@ double depthTolerance(double lo, double hi) {
 }
 
 // Checks every covered column of row j of `st`: the crossing against the plane and the field, both ISAs the
-// same bits, padding only where documented. Returns how many crossings had untrusted weights.
-int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
+// same bits, padding only where documented, the crossings beyond the weights' trust by the plane-depth rule.
+// Returns how many crossings had untrusted weights; adds those whose double plane depth was taken to
+// `planeInDouble`.
+int checkRow(const ScreenTriangle &st, const Camera &camera, int j, int &planeInDouble) {
     int first = 0, last = -1;
     if (!st.rowSpan(j, 0, camera.width(), first, last)) return 0;
     const RowCrossings base = crossingsOf(SpanIsa::kBaseline, st, j, camera.height(), camera.width(), first, last);
@@ -94,7 +99,11 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
     for (int i = first; i <= last; ++i) {
         const double t = base.t[size_t(margin + i - first)], s = base.s[size_t(margin + i - first)];
         const double px = i + 0.5, u = (2.0 * i + 1.0) / camera.width() - 1.0;
-        RC_ASSERT(t >= lo && t <= hi);
+        // Inside the face's depth range up to the rounding of the weighted mean (w0 d0 + w1 d1 + w2 d2) / sum:
+        // three products, two sums and the quotient, at most 6 units of max |d| (found at 2.5000000000000004
+        // for vertex depths 2.25, 2.5, 0.5: one unit above).
+        const double rounding = 6 * kUnit * std::max(std::fabs(lo), std::fabs(hi));
+        RC_ASSERT(t >= lo - rounding && t <= hi + rounding);
         const double plane = st.rays->planeDepth(st.source->p[0], st.source->p[1], st.source->p[2], px, py);
         if (std::isfinite(plane) && plane >= lo && plane <= hi && !(std::fabs(t - plane) <= depthTolerance(lo, hi)))
             RC_FAIL("column " + std::to_string(i) + " row " + std::to_string(j) + ": depth " + std::to_string(t) +
@@ -111,7 +120,20 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j) {
             sum += std::max((e.a + e.c * py) + e.b * px, 0.0);
             bound += e.boundA + e.boundB * px + e.boundC * py;
         }
-        if (!(sum * kWeightConditioning > bound)) ++untrusted;
+        if (!(sum * kWeightConditioning > bound)) {
+            ++untrusted;
+            // Beyond the weights' trust the depth is the documented rule, one column at a time, bit for bit:
+            // the double plane depth where its bound is within kWeightConditioning of the depth range, else
+            // the exact one, clamped to the range.
+            const Vec3 *p = st.source->p;
+            double planeBound = INFINITY;
+            double rule = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, planeBound);
+            const bool inDouble = planeBound <= kWeightConditioning * (hi - lo);
+            if (!inDouble) rule = plane;
+            rule = rule >= lo ? (rule <= hi ? rule : hi) : lo;
+            RC_ASSERT(sameBits(t, rule));
+            if (inDouble) ++planeInDouble;
+        }
     }
     return untrusted;
 }
@@ -129,7 +151,10 @@ template <class RowOf> void forEachRowOfADrawnFace(uint32_t faceId, RowOf rowOf)
 }
 
 TETSCAN_PROP(SpanCrossings, LieOnTheFaceWithItsFieldInBothInstructionSets, 600) {
-    forEachRowOfADrawnFace(7, [](const ScreenTriangle &st, const Camera &camera, int j) { checkRow(st, camera, j); });
+    int planeInDouble = 0;
+    forEachRowOfADrawnFace(7, [&](const ScreenTriangle &st, const Camera &camera, int j) {
+        checkRow(st, camera, j, planeInDouble);
+    });
 }
 
 // A crossing is computed from the pixel's fixed origins: the same column gives the same bits whether its span
@@ -167,7 +192,7 @@ TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
     std::uniform_int_distribution<int> centre(2, 29);
     std::uniform_real_distribution<double> depth(1, 6);
     auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; }; // a pixel centre's coordinate
-    int untrusted = 0, faces = 0;
+    int untrusted = 0, faces = 0, planeInDouble = 0;
     for (int n = 0; n < 2000; ++n) {
         // Two vertices over pixel centres, the third on the line through them but for 2^-20 to 2^-50 pixel:
         // the face is seen almost exactly edge-on, and the centres on that line are covered or not by a hair.
@@ -185,10 +210,52 @@ TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
         ScreenTriangle st;
         if (!setup.setup(tri, st)) continue;
         ++faces;
-        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, 32); ++j) untrusted += checkRow(st, camera, j);
+        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, 32); ++j)
+            untrusted += checkRow(st, camera, j, planeInDouble);
     }
     RC_ASSERT(faces > 100);
     if (untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
+}
+
+// The common case of untrusted weights on real meshes (4% of the crossings of an oblique view of Blunt Fin):
+// small faces far from the eye in perspective, whose edge functions det[a - eye, b - eye, d] cancel by the ratio
+// of distance to size. Their depth is the double plane depth (within its bound of the exact one), four columns
+// at a time; the test makes sure such crossings occur and take that path, and checks them against the rule.
+TETSCAN_PROP(SpanCrossings, SmallFarFacesTakeTheDoublePlaneDepth, 1) {
+    // Looking along (1, 1, -1), so that every coordinate of a face's offset from the eye is large (a view along
+    // an axis keeps the offsets' cross products small in the components that meet the ray).
+    ViewSpec view;
+    view.eye = {0, 0, 0};
+    view.target = {1, 1, -1};
+    view.up = {0, 0, 1};
+    view.fovYDeg = 0.5; // a narrow view (15 units across at distance 1732, 40 pixels), so that small faces cover pixels
+    const int size = 40;
+    const Camera camera(view, size, size);
+    const TriangleSetup setup(camera, 4000);
+    std::mt19937 random(20261215);
+    std::uniform_real_distribution<double> unit(-1, 1);
+    int untrusted = 0, faces = 0, planeInDouble = 0;
+    for (int n = 0; n < 400; ++n) {
+        // A face 1e-4 to 8e-4 of its distance across (1 to 8 pixels), near the view's axis, at any angle.
+        const Vec3 centre = Vec3{1000, 1000, -1000} + Vec3{unit(random), unit(random), unit(random)} * 3;
+        const double scale = std::ldexp(1.0, -int(random() % 4)) * 1.4;
+        RenderTriangle tri{};
+        for (int k = 0; k < 3; ++k) {
+            tri.p[k] = centre + Vec3{unit(random), unit(random), unit(random)} * scale;
+            tri.s[k] = k;
+        }
+        tri.tetAbove = 0;
+        tri.tetBelow = kOutside;
+        tri.faceId = uint32_t(n);
+        ScreenTriangle st;
+        if (!setup.setup(tri, st)) continue;
+        ++faces;
+        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, size); ++j)
+            untrusted += checkRow(st, camera, j, planeInDouble);
+    }
+    RC_ASSERT(faces > 100);
+    if (planeInDouble == 0) RC_FAIL("no crossing took the double plane depth: the test does not reach it");
+    RC_CLASSIFY(planeInDouble < untrusted, "some took the exact plane depth");
 }
 
 } // namespace

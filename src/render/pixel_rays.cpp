@@ -18,10 +18,6 @@ namespace {
 // the coordinates the mesh reader accepts.
 constexpr double kUnitRoundoff = 1.1102230246251565e-16;
 constexpr double kEdgeRounding = 24 * kUnitRoundoff;
-// planeDepthInDouble's rounding factor, derived there (at most 12 units needed).
-constexpr double kPlaneRounding = 16 * kUnitRoundoff;
-
-Vec3 absolute(Vec3 v) { return {std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}; }
 
 // The permanent of a cross product from its factors' absolute values: |p_y q_z| + |p_z q_y|, ... (an upper
 // bound on each component's size).
@@ -71,27 +67,44 @@ double approximate(const Expansion<N> &e) {
 
 } // namespace
 
+namespace {
+
+RayBasis basisOf(const Camera &camera) {
+    RayBasis r;
+    r.orthographic = camera.orthographic();
+    r.eye = camera.eye();
+    r.forward = camera.forward();
+    r.ru = camera.right() * camera.halfWidth();
+    r.rv = camera.up() * camera.halfHeight();
+    r.absEye = absolute(r.eye);
+    r.absForward = absolute(r.forward);
+    r.absRu = absolute(r.ru);
+    r.absRv = absolute(r.rv);
+    r.width = camera.width();
+    r.height = camera.height();
+    return r;
+}
+
+} // namespace
+
 PixelRays::PixelRays(const Camera &camera)
-    : orthographic_(camera.orthographic()), eye_(camera.eye()), forward_(camera.forward()),
-      ru_(camera.right() * camera.halfWidth()), rv_(camera.up() * camera.halfHeight()), absForward_(absolute(forward_)),
-      absRu_(absolute(ru_)), absRv_(absolute(rv_)), width_(camera.width()), height_(camera.height()),
-      twoOverWidth_(2.0 / width_), twoOverHeight_(2.0 / height_) {}
+    : basis_(basisOf(camera)), twoOverWidth_(2.0 / basis_.width), twoOverHeight_(2.0 / basis_.height) {}
 
 // Perspective: det[a - eye, b - eye, fw + u ru + v rv] = n . fw + u n . ru + v n . rv, n = (a - eye) x (b - eye).
 // Orthographic: det[a - o, b - a, fw] = (a - o) . m, m = (b - a) x fw, o = eye + u ru + v rv:
 //   (a - eye) . m - u ru . m - v rv . m.
 PixelRays::Parts PixelRays::parts(Vec3 a, Vec3 b) const {
     Parts p;
-    if (!orthographic_) {
-        const Vec3 d1 = a - eye_, d2 = b - eye_;
+    if (!basis_.orthographic) {
+        const Vec3 d1 = a - basis_.eye, d2 = b - basis_.eye;
         const Vec3 n = cross(d1, d2), np = crossPermanent(d1, d2);
-        p.f = dot(n, forward_), p.r = dot(n, ru_), p.u = dot(n, rv_);
-        p.pf = dot(np, absForward_), p.pr = dot(np, absRu_), p.pu = dot(np, absRv_);
+        p.f = dot(n, basis_.forward), p.r = dot(n, basis_.ru), p.u = dot(n, basis_.rv);
+        p.pf = dot(np, basis_.absForward), p.pr = dot(np, basis_.absRu), p.pu = dot(np, basis_.absRv);
     } else {
-        const Vec3 q = b - a, d = a - eye_;
-        const Vec3 m = cross(q, forward_), mp = crossPermanent(q, forward_);
-        p.f = dot(d, m), p.r = -dot(ru_, m), p.u = -dot(rv_, m);
-        p.pf = dot(absolute(d), mp), p.pr = dot(absRu_, mp), p.pu = dot(absRv_, mp);
+        const Vec3 q = b - a, d = a - basis_.eye;
+        const Vec3 m = cross(q, basis_.forward), mp = crossPermanent(q, basis_.forward);
+        p.f = dot(d, m), p.r = -dot(basis_.ru, m), p.u = -dot(basis_.rv, m);
+        p.pf = dot(absolute(d), mp), p.pr = dot(basis_.absRu, mp), p.pu = dot(basis_.absRv, mp);
     }
     return p;
 }
@@ -117,36 +130,36 @@ void PixelRays::triangleEdges(const Vec3 (&p)[3], EdgeFunction (&edge)[3], doubl
     Vec3 w[3], wAbs[3];
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
-        w[k] = p[k] - eye_;
+        w[k] = p[k] - basis_.eye;
         wAbs[k] = absolute(w[k]);
-        depth[k] = dot(w[k], forward_);
+        depth[k] = dot(w[k], basis_.forward);
     }
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
         const int from = k == 2 ? 0 : k + 1, to = k == 0 ? 2 : k - 1; // (k + 1) % 3, (k + 2) % 3
         Parts q;
-        if (!orthographic_) {
+        if (!basis_.orthographic) {
             const Vec3 n = cross(w[from], w[to]), np = crossPermanentOfAbsolute(wAbs[from], wAbs[to]);
-            q.f = dot(n, forward_), q.r = dot(n, ru_), q.u = dot(n, rv_);
-            q.pf = dot(np, absForward_), q.pr = dot(np, absRu_), q.pu = dot(np, absRv_);
+            q.f = dot(n, basis_.forward), q.r = dot(n, basis_.ru), q.u = dot(n, basis_.rv);
+            q.pf = dot(np, basis_.absForward), q.pr = dot(np, basis_.absRu), q.pu = dot(np, basis_.absRv);
         } else {
             const Vec3 d = p[to] - p[from];
-            const Vec3 m = cross(d, forward_), mp = crossPermanentOfAbsolute(absolute(d), absForward_);
-            q.f = dot(w[from], m), q.r = -dot(ru_, m), q.u = -dot(rv_, m);
-            q.pf = dot(wAbs[from], mp), q.pr = dot(absRu_, mp), q.pu = dot(absRv_, mp);
+            const Vec3 m = cross(d, basis_.forward), mp = crossPermanentOfAbsolute(absolute(d), basis_.absForward);
+            q.f = dot(w[from], m), q.r = -dot(basis_.ru, m), q.u = -dot(basis_.rv, m);
+            q.pf = dot(wAbs[from], mp), q.pr = dot(basis_.absRu, mp), q.pu = dot(basis_.absRv, mp);
         }
         edge[k] = assemble(q);
     }
 }
 
 int PixelRays::perturbedEdgeSign(Vec3 a, Vec3 b, double px, double py) const {
-    const ExactVec<1> fw = exactVec(forward_), ru = exactVec(ru_), rv = exactVec(rv_);
-    if (!orthographic_) {
-        const ExactVec<16> n = cross(exactDifference(a, eye_), exactDifference(b, eye_));
-        return perturbedSign(dot(n, fw), dot(n, ru), dot(n, rv), px, py, width_, height_);
+    const ExactVec<1> fw = exactVec(basis_.forward), ru = exactVec(basis_.ru), rv = exactVec(basis_.rv);
+    if (!basis_.orthographic) {
+        const ExactVec<16> n = cross(exactDifference(a, basis_.eye), exactDifference(b, basis_.eye));
+        return perturbedSign(dot(n, fw), dot(n, ru), dot(n, rv), px, py, basis_.width, basis_.height);
     }
     const ExactVec<8> m = cross(exactDifference(b, a), fw);
-    return perturbedSign(dot(exactDifference(a, eye_), m), -dot(ru, m), -dot(rv, m), px, py, width_, height_);
+    return perturbedSign(dot(exactDifference(a, basis_.eye), m), -dot(ru, m), -dot(rv, m), px, py, basis_.width, basis_.height);
 }
 
 double PixelRays::planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const {
@@ -154,71 +167,43 @@ double PixelRays::planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const
     //   perspective  (o = eye, d = fw + u ru + v rv): W H n.(a - eye) / (W H n.fw + (2px - W) H n.ru + (H - 2py) W n.rv)
     //   orthographic (o = eye + u ru + v rv, d = fw): (W H n.(a - eye) - (2px - W) H n.ru - (H - 2py) W n.rv) / W H n.fw
     const ExactVec<16> n = cross(exactDifference(b, a), exactDifference(c, a));
-    const ExactVec<1> fw = exactVec(forward_), ru = exactVec(ru_), rv = exactVec(rv_);
-    const double wh = width_ * height_, x = (2 * px - width_) * height_, y = (height_ - 2 * py) * width_;
-    const auto toFace = scale(dot(n, exactDifference(a, eye_)), wh);
+    const ExactVec<1> fw = exactVec(basis_.forward), ru = exactVec(basis_.ru), rv = exactVec(basis_.rv);
+    const double wh = basis_.width * basis_.height, x = (2 * px - basis_.width) * basis_.height, y = (basis_.height - 2 * py) * basis_.width;
+    const auto toFace = scale(dot(n, exactDifference(a, basis_.eye)), wh);
     const auto along = scale(dot(n, fw), wh);
     const auto side = scale(dot(n, ru), x) + scale(dot(n, rv), y);
-    if (!orthographic_) return approximate(toFace) / approximate(along + side);
+    if (!basis_.orthographic) return approximate(toFace) / approximate(along + side);
     return approximate(toFace - side) / approximate(along);
 }
 
 double PixelRays::planeDepthInDouble(Vec3 a, Vec3 b, Vec3 c, double px, double py, double &bound) const {
-    // The same quotient n . (a - o) / n . d in double, with n from the face's own edges: its rounding is
-    // relative to the face's size and the coordinates, not to the eye's distance (what makes a small face far
-    // away ill-conditioned for the barycentric weights, whose edge functions cancel in det[a - o, b - o, d]).
-    // Forward error, u = 2^-53, per component i, N+ the cross product's permanent of the computed edges:
-    //   e1 = b - a, e2 = c - a: relative u each; n = e1 x e2: |n_i - N_i| <= 4 u N+_i.
-    //   perspective: w = a - eye (relative u), d = fw + U ru + V rv with U, V rounded (|d_i - D_i| <= 4 u D+_i,
-    //   D+_i = |fw_i| + |U ru_i| + |V rv_i|); the dot products then add 3 u of their terms:
-    //   |num - N.W| <= 9 u sum N+_i |w_i|, |den - N.D| <= 12 u sum N+_i D+_i.
-    //   orthographic: o = eye + U ru + V rv, w = a - o (|w_i - W_i| <= 4 u W+_i, W+_i = |a_i| + |eye_i| +
-    //   |U ru_i| + |V rv_i|), d = fw: |num - N.W| <= 12 u sum N+_i W+_i, |den - N.fw| <= 8 u sum N+_i |fw_i|.
-    // 16 u covers each (and the rounding of the bounds themselves). With an = bn / |num|, ad = bd / |den| both
-    // at most 1/2, |t - T| <= (2 an + 2 ad + 2 u) |t| (the quotient's own rounding included).
-    const Vec3 e1 = b - a, e2 = c - a;
-    const Vec3 n = cross(e1, e2), np = crossPermanent(e1, e2);
-    const double U = (2 * px - width_) / width_, V = (height_ - 2 * py) / height_;
-    const Vec3 side = ru_ * U + rv_ * V;
-    const Vec3 sideAbs = absRu_ * std::fabs(U) + absRv_ * std::fabs(V);
-    double num, den, boundNum, boundDen;
-    if (!orthographic_) {
-        const Vec3 w = a - eye_, d = forward_ + side;
-        num = dot(n, w), den = dot(n, d);
-        boundNum = kPlaneRounding * dot(np, absolute(w));
-        boundDen = kPlaneRounding * dot(np, absForward_ + sideAbs);
-    } else {
-        const Vec3 w = a - (eye_ + side);
-        num = dot(n, w), den = dot(n, forward_);
-        boundNum = kPlaneRounding * dot(np, absolute(a) + absolute(eye_) + sideAbs);
-        boundDen = kPlaneRounding * dot(np, absForward_);
-    }
-    const double an = boundNum / std::fabs(num), ad = boundDen / std::fabs(den);
-    if (!(an <= 0.5 && ad <= 0.5)) return NAN; // also NaN and zero quotients: the exact path decides
-    const double t = num / den;
-    bound = (2 * an + 2 * ad + 2 * kUnitRoundoff) * std::fabs(t);
-    return std::isfinite(bound) ? t : NAN;
+    double an, ad, b0;
+    const double t = planeDepthAt<double, ScalarOps>(basis_, facePlane(basis_, a, b, c), planeU(px, basis_.width),
+                                                     planeV(py, basis_.height), b0, an, ad);
+    if (!(an <= 0.5 && ad <= 0.5) || !std::isfinite(b0)) return NAN; // also NaN and zero quotients: the exact path decides
+    bound = b0;
+    return t;
 }
 
 int PixelRays::orientation(Vec3 a, Vec3 b, Vec3 c) const {
     // Filter in double (the same bound as the edge functions), exact when it cannot decide.
     double value, bound;
-    if (!orthographic_) {
-        const Vec3 p = a - eye_, q = b - eye_, r = c - eye_;
+    if (!basis_.orthographic) {
+        const Vec3 p = a - basis_.eye, q = b - basis_.eye, r = c - basis_.eye;
         value = dot(cross(p, q), r);
         bound = kEdgeRounding * dot(crossPermanent(p, q), absolute(r));
     } else {
         const Vec3 q = b - a, r = a - c;
-        value = dot(r, cross(q, forward_));
-        bound = kEdgeRounding * dot(absolute(r), crossPermanent(q, forward_));
+        value = dot(r, cross(q, basis_.forward));
+        bound = kEdgeRounding * dot(absolute(r), crossPermanent(q, basis_.forward));
     }
     if (value > bound) return 1;
     if (value < -bound) return -1;
-    if (!orthographic_) {
-        const ExactVec<16> n = cross(exactDifference(a, eye_), exactDifference(b, eye_));
-        return sign(dot(n, exactDifference(c, eye_)));
+    if (!basis_.orthographic) {
+        const ExactVec<16> n = cross(exactDifference(a, basis_.eye), exactDifference(b, basis_.eye));
+        return sign(dot(n, exactDifference(c, basis_.eye)));
     }
-    return sign(dot(exactDifference(a, c), cross(exactDifference(b, a), exactVec(forward_))));
+    return sign(dot(exactDifference(a, c), cross(exactDifference(b, a), exactVec(basis_.forward))));
 }
 
 } // namespace tetscan

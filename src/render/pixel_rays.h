@@ -24,6 +24,7 @@
 #pragma once
 
 #include "core/vec3.h"
+#include "render/plane_depth.h"
 #include "scene/camera.h"
 
 namespace tetscan {
@@ -39,10 +40,12 @@ class PixelRays {
   public:
     explicit PixelRays(const Camera &camera);
 
-    bool orthographic() const { return orthographic_; }
+    bool orthographic() const { return basis_.orthographic; }
+    // The rays' doubles (plane_depth.h).
+    const RayBasis &basis() const { return basis_; }
     // Depth of a point along the camera's forward axis from the eye plane: the ray parameter of a point on
     // the ray (the direction's forward component is 1 in both projections).
-    double depth(Vec3 p) const { return dot(p - eye_, forward_); }
+    double depth(Vec3 p) const { return dot(p - basis_.eye, basis_.forward); }
 
     // The edge function of directed edge (a, b) in double, with its rounding bound.
     EdgeFunction edge(Vec3 a, Vec3 b) const;
@@ -63,7 +66,8 @@ class PixelRays {
     double planeDepth(Vec3 a, Vec3 b, Vec3 c, double px, double py) const;
     // The same depth in double with a bound on its error (|result - exact| <= bound), or NaN where the bound
     // derivation does not hold (numerator or denominator within half its rounding bound of 0): the cheap
-    // first try for a face whose weights are ill-conditioned only because it is small and far away.
+    // first try for a face whose weights are ill-conditioned only because it is small and far away
+    // (plane_depth.h, which also computes it four columns at a time with the same bits).
     double planeDepthInDouble(Vec3 a, Vec3 b, Vec3 c, double px, double py, double &bound) const;
 
   private:
@@ -73,10 +77,7 @@ class PixelRays {
     };
     Parts parts(Vec3 a, Vec3 b) const;
     EdgeFunction assemble(const Parts &p) const;
-    bool orthographic_;
-    Vec3 eye_, forward_, ru_, rv_;
-    Vec3 absForward_, absRu_, absRv_; // their componentwise absolute values, for the rounding bounds
-    double width_, height_;
+    RayBasis basis_;
     double twoOverWidth_, twoOverHeight_; // 2 / W and 2 / H, the edge functions' pixel scales
 };
 

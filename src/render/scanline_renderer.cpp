@@ -249,6 +249,7 @@ struct ScanlineRenderer::Buckets {
     std::vector<std::vector<PendingTriangle, HugePageAllocator<PendingTriangle>>> parts;
     std::vector<uint32_t> bucketStart; // faces first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
     std::vector<const PendingTriangle *> byRow;
+    const SpanColumns *columns = nullptr; // the image's per-column values for spanCrossings
     size_t slotBound = 0; // screen triangles a strip holds at once, at most (faces of the previous row + new ones)
     Progress *progress = nullptr;
 };
@@ -323,6 +324,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     // first row in the region if its candidate rows and columns meet the region.
     Buckets b;
     b.region = region;
+    const SpanColumns columns(camera_.width());
+    b.columns = &columns;
     b.bucketStart.assign(size_t(rows) + 1, 0);
     const int threads = options_.threads;
     const int setupThreads = int(std::min<size_t>(size_t(threads), std::max<size_t>(triangles.size() / kSetupFacesPerThread, 1)));
@@ -552,7 +555,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             crossingT.resize(size);
             crossingS.resize(size);
         }
-        spanCrossings(isa, jobs.data(), spanCount, py, v, width, crossingT.data(), crossingS.data());
+        spanCrossings(isa, jobs.data(), spanCount, py, v, *b.columns, crossingT.data(), crossingS.data());
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace tetscan {
 
@@ -27,11 +28,26 @@ struct SpanJob {
     int first, last;
 };
 
+// What every row's crossings need of each column i of an image `width` pixels wide, computed once (the same
+// expressions a column alone evaluates, so the same bits): the field's u = (2 i + 1) / W - 1 and the plane
+// depth's U = planeU(i + 0.5, W) (plane_depth.h); 3 more entries for the last group of four.
+class SpanColumns {
+  public:
+    explicit SpanColumns(int width);
+    int width() const { return width_; }
+    const double *u() const { return u_.data(); }
+    const double *planeU() const { return planeU_.data(); }
+
+  private:
+    int width_;
+    std::vector<double> u_, planeU_;
+};
+
 // The crossings of the spans `jobs[0 .. count)` of the row whose pixel centres lie at py, with
-// v = 1 - 2 py / H, in an image `width` pixels wide: t[offset + i] and s[offset + i] for each span's columns i.
+// v = 1 - 2 py / H, in an image of `columns`: t[offset + i] and s[offset + i] for each span's columns i.
 // Writes up to 3 entries past each span's last (whole groups of four): the arrays need room for them, and a
 // span's neighbour in the arrays must come after it in `jobs` (its crossings then overwrite that excess).
-void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, int width, double *t,
-                   double *s);
+void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns,
+                   double *t, double *s);
 
 } // namespace tetscan

@@ -30,8 +30,6 @@ double gamma(double n) {
     return n * u / (1 - n * u);
 }
 
-Vec3 absolute(Vec3 a) { return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}; }
-
 // a . (b x c) and the sum of the absolute values of its six products (the size its rounding error scales with).
 void tripleProduct(Vec3 a, Vec3 b, Vec3 c, double &value, double &magnitude) {
     value = dot(a, cross(b, c));
