@@ -175,6 +175,29 @@ TETSCAN_PROP(SpanCrossings, DoNotDependOnWhereTheSpanStarts, 400) {
     });
 }
 
+// What checkFace counts over the faces of a test.
+struct FaceChecks {
+    int faces = 0, untrusted = 0, planeInDouble = 0;
+};
+
+// The face with vertices p (scalars 0, 1, 2, between tet 0 and the outside, face id `id`), checked on every row
+// of the image it covers (checkRow), if it can cover a pixel.
+void checkFace(const Vec3 (&p)[3], uint32_t id, const TriangleSetup &setup, const Camera &camera, FaceChecks &counts) {
+    RenderTriangle tri{};
+    for (int k = 0; k < 3; ++k) {
+        tri.p[k] = p[k];
+        tri.s[k] = k;
+    }
+    tri.tetAbove = 0;
+    tri.tetBelow = kOutside;
+    tri.faceId = id;
+    ScreenTriangle st;
+    if (!setup.setup(tri, st)) return;
+    ++counts.faces;
+    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, camera.height()); ++j)
+        counts.untrusted += checkRow(st, camera, j, counts.planeInDouble);
+}
+
 // Faces whose plane nearly contains the pixel rays (an orthographic camera, a face tilted by 2^-k from the
 // viewing direction): their weights are not determined by the rounding, so the depth comes from the plane
 // intersection instead. The test makes sure such crossings occur and are on the face. (Deterministic faces, one
@@ -192,29 +215,21 @@ TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
     std::uniform_int_distribution<int> centre(2, 29);
     std::uniform_real_distribution<double> depth(1, 6);
     auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; }; // a pixel centre's coordinate
-    int untrusted = 0, faces = 0, planeInDouble = 0;
+    FaceChecks counts;
     for (int n = 0; n < 2000; ++n) {
         // Two vertices over pixel centres, the third on the line through them but for 2^-20 to 2^-50 pixel:
         // the face is seen almost exactly edge-on, and the centres on that line are covered or not by a hair.
         const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
         const double tilt = std::ldexp(1.0, -int(20 + random() % 31));
-        RenderTriangle tri{};
-        tri.p[0] = {x, -y, 8 - depth(random)};
-        tri.p[1] = {x2, -y2, 8 - depth(random)};
+        Vec3 p[3];
+        p[0] = {x, -y, 8 - depth(random)};
+        p[1] = {x2, -y2, 8 - depth(random)};
         const double a = 0.25 + 0.5 * (random() % 3);
-        tri.p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), 8 - depth(random)};
-        for (int k = 0; k < 3; ++k) tri.s[k] = k;
-        tri.tetAbove = 0;
-        tri.tetBelow = kOutside;
-        tri.faceId = uint32_t(n);
-        ScreenTriangle st;
-        if (!setup.setup(tri, st)) continue;
-        ++faces;
-        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, 32); ++j)
-            untrusted += checkRow(st, camera, j, planeInDouble);
+        p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), 8 - depth(random)};
+        checkFace(p, uint32_t(n), setup, camera, counts);
     }
-    RC_ASSERT(faces > 100);
-    if (untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
+    RC_ASSERT(counts.faces > 100);
+    if (counts.untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
 }
 
 // The common case of untrusted weights on real meshes (4% of the crossings of an oblique view of Blunt Fin):
@@ -234,28 +249,18 @@ TETSCAN_PROP(SpanCrossings, SmallFarFacesTakeTheDoublePlaneDepth, 1) {
     const TriangleSetup setup(camera, 4000);
     std::mt19937 random(20261215);
     std::uniform_real_distribution<double> unit(-1, 1);
-    int untrusted = 0, faces = 0, planeInDouble = 0;
+    FaceChecks counts;
     for (int n = 0; n < 400; ++n) {
         // A face 1e-4 to 8e-4 of its distance across (1 to 8 pixels), near the view's axis, at any angle.
         const Vec3 centre = Vec3{1000, 1000, -1000} + Vec3{unit(random), unit(random), unit(random)} * 3;
         const double scale = std::ldexp(1.0, -int(random() % 4)) * 1.4;
-        RenderTriangle tri{};
-        for (int k = 0; k < 3; ++k) {
-            tri.p[k] = centre + Vec3{unit(random), unit(random), unit(random)} * scale;
-            tri.s[k] = k;
-        }
-        tri.tetAbove = 0;
-        tri.tetBelow = kOutside;
-        tri.faceId = uint32_t(n);
-        ScreenTriangle st;
-        if (!setup.setup(tri, st)) continue;
-        ++faces;
-        for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, size); ++j)
-            untrusted += checkRow(st, camera, j, planeInDouble);
+        Vec3 p[3];
+        for (Vec3 &q : p) q = centre + Vec3{unit(random), unit(random), unit(random)} * scale;
+        checkFace(p, uint32_t(n), setup, camera, counts);
     }
-    RC_ASSERT(faces > 100);
-    if (planeInDouble == 0) RC_FAIL("no crossing took the double plane depth: the test does not reach it");
-    RC_CLASSIFY(planeInDouble < untrusted, "some took the exact plane depth");
+    RC_ASSERT(counts.faces > 100);
+    if (counts.planeInDouble == 0) RC_FAIL("no crossing took the double plane depth: the test does not reach it");
+    RC_CLASSIFY(counts.planeInDouble < counts.untrusted, "some took the exact plane depth");
 }
 
 } // namespace
