@@ -57,7 +57,8 @@ RowCrossings crossingsOf(SpanIsa isa, const ScreenTriangle &st, int j, int heigh
     const size_t size = size_t(last - first + 1) + 2 * margin + kPadding;
     out.t.assign(size, kUnwritten);
     out.s.assign(size, kUnwritten);
-    const SpanJob job{&st, margin - first, first, last};
+    FacePlaneMemo memo;
+    const SpanJob job{&st, margin - first, first, last, &memo};
     const double v = 1.0 - (2.0 * j + 1.0) / height;
     spanCrossings(isa, &job, 1, j + 0.5, v, SpanColumns(width), out.t.data(), out.s.data());
     return out;
@@ -261,6 +262,69 @@ TETSCAN_PROP(SpanCrossings, SmallFarFacesTakeTheDoublePlaneDepth, 1) {
     RC_ASSERT(counts.faces > 100);
     if (counts.planeInDouble == 0) RC_FAIL("no crossing took the double plane depth: the test does not reach it");
     RC_CLASSIFY(counts.planeInDouble < counts.untrusted, "some took the exact plane depth");
+}
+
+// A row's spans in one call, laid out span after span as the renderer does (each span's padding overwritten by the
+// next one's crossings), give every span the bits it gets alone: the spans whose weights are not trusted are redone
+// in batches after later spans were computed (kRedoBatch, span_crossings.cpp), and a batch must rewrite only their
+// own lanes. Small far faces (as above) among ordinary ones, so that batches fill and a redone span's neighbour in
+// the arrays is often one that is not redone.
+TETSCAN_PROP(SpanCrossings, ARowOfSpansInOneCallGivesEachSpanItsOwnBits, 1) {
+    ViewSpec view;
+    view.eye = {0, 0, 0};
+    view.target = {1, 1, -1};
+    view.up = {0, 0, 1};
+    view.fovYDeg = 0.5;
+    const int size = 40;
+    const Camera camera(view, size, size);
+    const TriangleSetup setup(camera, 4000);
+    std::mt19937 random(20261216);
+    std::uniform_real_distribution<double> unit(-1, 1);
+    std::vector<RenderTriangle> tris(600);
+    std::vector<ScreenTriangle> faces;
+    faces.reserve(tris.size());
+    for (size_t n = 0; n < tris.size(); ++n) {
+        // Even faces small and far (their weights not trusted), odd ones near enough to be trusted (0.3 across
+        // at distance 100), so that redone and ordinary spans alternate along a row.
+        const bool far = n % 2 == 0;
+        const Vec3 centre = far ? Vec3{1000, 1000, -1000} + Vec3{unit(random), unit(random), unit(random)} * 3
+                                : Vec3{57.7, 57.7, -57.7} + Vec3{unit(random), unit(random), unit(random)} * 0.2;
+        RenderTriangle &tri = tris[n];
+        for (int k = 0; k < 3; ++k) {
+            tri.p[k] = centre + Vec3{unit(random), unit(random), unit(random)} * (far ? 1.4 : 0.3);
+            tri.s[k] = k;
+        }
+        tri.tetAbove = 0;
+        tri.tetBelow = kOutside;
+        tri.faceId = uint32_t(n);
+        ScreenTriangle st;
+        if (setup.setup(tri, st)) faces.push_back(st);
+    }
+    int largestRow = 0;
+    for (int j = 0; j < size; ++j) {
+        std::vector<SpanJob> jobs;
+        std::vector<FacePlaneMemo> memos(faces.size());
+        int64_t entries = 0;
+        for (size_t f = 0; f < faces.size(); ++f) {
+            int first = 0, last = -1;
+            if (!faces[f].rowSpan(j, 0, size, first, last)) continue;
+            jobs.push_back(SpanJob{&faces[f], entries - first, first, last, &memos[f]});
+            entries += last - first + 1;
+        }
+        largestRow = std::max(largestRow, int(jobs.size()));
+        std::vector<double> t(size_t(entries) + kPadding, kUnwritten), s(t.size(), kUnwritten);
+        const double v = 1.0 - (2.0 * j + 1.0) / size;
+        spanCrossings(bestSpanIsa(), jobs.data(), jobs.size(), j + 0.5, v, SpanColumns(size), t.data(), s.data());
+        for (const SpanJob &job : jobs) {
+            const RowCrossings alone = crossingsOf(bestSpanIsa(), *job.triangle, j, size, size, job.first, job.last);
+            for (int i = job.first; i <= job.last; ++i) {
+                RC_ASSERT(sameBits(t[size_t(job.offset + i)], alone.t[size_t(kMargin + i - job.first)]));
+                RC_ASSERT(sameBits(s[size_t(job.offset + i)], alone.s[size_t(kMargin + i - job.first)]));
+            }
+        }
+    }
+    // More spans on a row than one batch holds (32), so that a batch is redone before the row's last spans.
+    RC_ASSERT(largestRow > 64);
 }
 
 } // namespace

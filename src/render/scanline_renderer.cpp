@@ -258,6 +258,7 @@ struct ScanlineRenderer::Buckets {
 // the work done in them.
 struct ScanlineRenderer::RowScratch {
     std::vector<ScreenTriangle> slots; // the strip's screen triangles, reused once a face has ended
+    std::vector<FacePlaneMemo> planeMemos; // one per slot (spanCrossings)
     std::vector<uint32_t> freeSlots, active; // slot numbers
     std::vector<SpanInRow> spans;            // the row's spans
     std::vector<SpanJob> jobs;               // the same for spanCrossings, with their first covered columns
@@ -450,8 +451,10 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     RenderStats &stats = strip.stats;
     std::vector<ScreenTriangle> &slots = scratch.slots;
     std::vector<uint32_t> &freeSlots = scratch.freeSlots, &active = scratch.active;
+    std::vector<FacePlaneMemo> &planeMemos = scratch.planeMemos; // kept from strip to strip (valid by face)
     slots.clear();
     slots.reserve(b.slotBound);
+    planeMemos.reserve(b.slotBound);
     freeSlots.clear();
     active.clear();
     auto activate = [&](const PendingTriangle &p) {
@@ -459,6 +462,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         if (freeSlots.empty()) {
             slot = uint32_t(slots.size());
             slots.emplace_back();
+            if (planeMemos.size() < slots.size()) planeMemos.emplace_back();
         } else {
             slot = freeSlots.back();
             freeSlots.pop_back();
@@ -524,7 +528,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             active[keep++] = active[a];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
-            jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last};
+            jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
             SpanInRow &q = spans[spanCount];
             q.offset = rowCrossings - first;
             q.last = last;

@@ -1,7 +1,5 @@
 #include "render/span_crossings.h"
 
-#include "render/plane_depth.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -103,12 +101,19 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // where its bound is within kWeightConditioning of the face's depth range (as the weights' would have to be),
 // else exact, clamped to that range (which also maps NaN to its near end), then the field at it. The trusted
 // columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
-// eye, faces nearly containing the ray), so out of line: oneSpan only notes that a span has such a column.
+// eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
+// batched (rowBody): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
+// from its memo (FacePlaneMemo), made on its first such span.
 [[gnu::always_inline]] inline void redoBody(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                             double *tOut, double *sOut) {
     const ScreenTriangle &st = *job.triangle;
     const RayBasis &basis = st.rays->basis();
-    const FacePlane plane = facePlane(basis, st.source->p[0], st.source->p[1], st.source->p[2]);
+    FacePlaneMemo &memo = *job.memo;
+    if (memo.source != st.source) {
+        memo.plane = facePlane(basis, st.source->p[0], st.source->p[1], st.source->p[2]);
+        memo.source = st.source;
+    }
+    const FacePlane &plane = memo.plane;
     const double lo = std::min({st.depth[0], st.depth[1], st.depth[2]});
     const double hi = std::max({st.depth[0], st.depth[1], st.depth[2]});
     const Lanes limit = all(kWeightConditioning * (hi - lo)), loLanes = all(lo), hiLanes = all(hi);
@@ -135,25 +140,50 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
         std::memcpy(s, &newS, sizeof newS);
     }
 }
-__attribute__((noinline)) void redoBaseline(const SpanJob &job, double py, double v, const SpanColumns &columns,
-                                             double *t, double *s) {
-    redoBody(job, py, v, columns, t, s);
+// Spans redone together, and how far ahead their memos and vertices are fetched. Redoing a span right after its
+// first pass waited for a cache miss each time (the memo, or the face's vertices when the memo is not yet made:
+// 69% of the redo's perf samples on Blunt Fin's oblique view, which has about 550 such spans per row); a batch
+// issues those loads ahead. Deferring is safe: a redo rewrites only its own untrusted lanes (the rest of each
+// group it stores is read back unchanged), in span order.
+constexpr size_t kRedoBatch = 32;
+constexpr size_t kRedoPrefetchAhead = 6;
+
+[[gnu::always_inline]] inline void prefetchRedo(const SpanJob &job) {
+    __builtin_prefetch(job.memo);
+    __builtin_prefetch(reinterpret_cast<const char *>(job.memo) + 64);
+    __builtin_prefetch(job.triangle->source); // its vertices (72 bytes from the start)
+    __builtin_prefetch(reinterpret_cast<const char *>(job.triangle->source) + 64);
 }
-__attribute__((noinline, target("avx2"))) void redoAvx2(const SpanJob &job, double py, double v,
-                                                         const SpanColumns &columns, double *t, double *s) {
-    redoBody(job, py, v, columns, t, s);
+
+// The redo of spans jobs[which[0 .. n)].
+[[gnu::always_inline]] inline void redoBatch(const SpanJob *jobs, const uint32_t *which, size_t n, double py,
+                                             double v, const SpanColumns &columns, double *t, double *s) {
+    for (size_t k = 0; k < n && k < kRedoPrefetchAhead; ++k) prefetchRedo(jobs[which[k]]);
+    for (size_t k = 0; k < n; ++k) {
+        if (k + kRedoPrefetchAhead < n) prefetchRedo(jobs[which[k + kRedoPrefetchAhead]]);
+        redoBody(jobs[which[k]], py, v, columns, t, s);
+    }
+}
+__attribute__((noinline)) void redoBaseline(const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
+                                             const SpanColumns &columns, double *t, double *s) {
+    redoBatch(jobs, which, n, py, v, columns, t, s);
+}
+__attribute__((noinline, target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_t *which, size_t n,
+                                                         double py, double v, const SpanColumns &columns, double *t,
+                                                         double *s) {
+    redoBatch(jobs, which, n, py, v, columns, t, s);
 }
 
 // The crossings of one span (SpanJob) on the row at py (v its v): at column i, with px = i + 0.5 and
 // u = (2 i + 1) / W - 1, the depth t from the face's edge functions clamped at 0 as barycentric weights (a convex
 // combination of the vertex depths, on the face even when it is seen nearly edge-on; their rounding moves each
-// coordinate by up to bound / sum, and beyond kWeightConditioning the plane depth is taken instead, by `redo`),
+// coordinate by up to bound / sum, and beyond kWeightConditioning the plane depth is taken instead, by redoBody),
 // then the face's field at that depth, s = sB + sBu u + t (sT + sTu u). Four columns at a time; every lane is the
 // same IEEE operations in the same order as the scalar expressions (the linear forms at the row's py and v first,
 // then at the column), so a crossing's bits depend on its pixel alone. Writes whole groups of four (up to 3 entries
 // past the span).
-template <void (*redo)(const SpanJob &, double, double, const SpanColumns &, double *, double *)>
-[[gnu::always_inline]] inline void oneSpan(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
+// Returns whether a column's weights were not trusted (the span then needs redoBody).
+[[gnu::always_inline]] inline bool oneSpan(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                            double *tOut, double *sOut) {
     const ScreenTriangle &st = *job.triangle;
     const SpanForms f = spanForms(st, rowY, rowV);
@@ -169,17 +199,35 @@ template <void (*redo)(const SpanJob &, double, double, const SpanColumns &, dou
         std::memcpy(t, &depth, sizeof depth);
         std::memcpy(s, &field, sizeof field);
     }
-    if (__builtin_expect(!isZero(untrusted), 0)) redo(job, rowY, rowV, columns, tOut, sOut);
+    return __builtin_expect(!isZero(untrusted), 0);
+}
+
+// Every span's first pass, the spans that need it redone in batches (kRedoBatch).
+template <void (*redo)(const SpanJob *, const uint32_t *, size_t, double, double, const SpanColumns &, double *,
+                       double *)>
+[[gnu::always_inline]] inline void rowBody(const SpanJob *jobs, size_t count, double py, double v,
+                                           const SpanColumns &columns, double *t, double *s) {
+    uint32_t pending[kRedoBatch];
+    size_t n = 0;
+    for (size_t k = 0; k < count; ++k) {
+        if (!oneSpan(jobs[k], py, v, columns, t, s)) continue;
+        pending[n++] = uint32_t(k);
+        if (n == kRedoBatch) {
+            redo(jobs, pending, n, py, v, columns, t, s);
+            n = 0;
+        }
+    }
+    if (n > 0) redo(jobs, pending, n, py, v, columns, t, s);
 }
 
 void rowBaseline(const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns, double *t,
                  double *s) {
-    for (size_t k = 0; k < count; ++k) oneSpan<redoBaseline>(jobs[k], py, v, columns, t, s);
+    rowBody<redoBaseline>(jobs, count, py, v, columns, t, s);
 }
 // AVX2 only ("fma" is not added: the bits must be the baseline's).
 __attribute__((target("avx2"))) void rowAvx2(const SpanJob *jobs, size_t count, double py, double v,
                                              const SpanColumns &columns, double *t, double *s) {
-    for (size_t k = 0; k < count; ++k) oneSpan<redoAvx2>(jobs[k], py, v, columns, t, s);
+    rowBody<redoAvx2>(jobs, count, py, v, columns, t, s);
 }
 
 } // namespace

@@ -7,6 +7,7 @@
 // operations as a column alone.
 #pragma once
 
+#include "render/plane_depth.h"
 #include "render/screen_triangle.h"
 
 #include <cstddef>
@@ -20,12 +21,24 @@ enum class SpanIsa { kBaseline, kAvx2 };
 // The best this CPU has.
 SpanIsa bestSpanIsa();
 
+// The plane-depth parts of one face (plane_depth.h), computed when a column of the face first needs them (its
+// weights not trusted) and kept for the face's later rows: recomputing them per span read the face's vertices,
+// a cache miss per span (69% of that path's perf samples on Blunt Fin's oblique view). Valid for the face whose
+// vertices are `source` (ScreenTriangle::source), so a memo can stay with a reused slot: a caller keeps one per
+// slot, for one camera.
+struct FacePlaneMemo {
+    const RenderTriangle *source = nullptr;
+    FacePlane plane;
+};
+
 // One span of a row: columns first .. last of a face (set up completely, TriangleSetup::completeSetup), whose
-// crossing at column i goes to entry offset + i of the row's arrays.
+// crossing at column i goes to entry offset + i of the row's arrays; `memo` the face's plane-depth memo (the
+// same object for each of its spans, or one that is not valid for it).
 struct SpanJob {
     const ScreenTriangle *triangle;
     int64_t offset;
     int first, last;
+    FacePlaneMemo *memo;
 };
 
 // What every row's crossings need of each column i of an image `width` pixels wide, computed once (the same
