@@ -262,6 +262,7 @@ struct ScanlineRenderer::RowScratch {
     std::vector<uint32_t> freeSlots, active; // slot numbers
     std::vector<SpanInRow> spans;            // the row's spans
     std::vector<SpanJob> jobs;               // the same for spanCrossings, with their first covered columns
+    std::vector<uint32_t> redoSpans;         // the row's spans with columns of untrusted weights
     std::vector<SpanTopology> topology;
     std::vector<Crossing> starts;       // a crossing ready for each span (face id and span filled in)
     std::vector<double> crossingT, crossingS; // every crossing of the row, span after span (SpanInRow::offset)
@@ -475,6 +476,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     for (const PendingTriangle *p : strip.active) activate(*p);
     std::vector<SpanInRow> &spans = scratch.spans;
     std::vector<SpanJob> &jobs = scratch.jobs;
+    std::vector<uint32_t> &redoSpans = scratch.redoSpans;
     std::vector<SpanTopology> &topology = scratch.topology;
     std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
                           &merged = scratch.merged;
@@ -518,6 +520,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         uint32_t spanCount = 0;
         size_t keep = 0;
         int64_t rowCrossings = 0;
+        redoSpans.clear();
         for (size_t a = 0; a < active.size(); ++a) {
             if (a + kPrefetchAhead < active.size()) prefetchLines(&slots[active[a + kPrefetchAhead]]);
             const ScreenTriangle &st = slots[active[a]];
@@ -528,7 +531,23 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             active[keep++] = active[a];
             int first, last;
             if (!st.rowSpan(j, region.x0, region.x1, first, last)) continue;
-            jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
+            // The span's crossings now, while the face is in cache (the row's arrays grown first, with room for
+            // the lanes written past the span's end).
+            if (crossingT.size() < size_t(rowCrossings + (last - first + 1) + kSpanLanePadding)) {
+                const size_t size = std::max(2 * crossingT.size(), size_t(rowCrossings + (last - first + 1) + kSpanLanePadding));
+                crossingT.resize(size);
+                crossingS.resize(size);
+            }
+            SpanJob &job = jobs[spanCount];
+            job = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
+            if (spanFirstPass(isa, job, py, v, *b.columns, crossingT.data(), crossingS.data())) {
+                redoSpans.push_back(spanCount);
+                if (redoSpans.size() == kRedoBatch) {
+                    redoUntrustedSpans(isa, jobs.data(), redoSpans.data(), redoSpans.size(), py, v, *b.columns,
+                                       crossingT.data(), crossingS.data());
+                    redoSpans.clear();
+                }
+            }
             SpanInRow &q = spans[spanCount];
             q.offset = rowCrossings - first;
             q.last = last;
@@ -552,14 +571,9 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         stats.spans += spanCount;
         stats.fragments += uint64_t(rowCrossings);
         if (spanCount == 0) continue;
-        // Every span's crossings with the rays of its pixels, span after span (room for the lanes written past
-        // the last span's end).
-        if (crossingT.size() < size_t(rowCrossings + kSpanLanePadding)) {
-            const size_t size = std::max(2 * crossingT.size(), size_t(rowCrossings + kSpanLanePadding));
-            crossingT.resize(size);
-            crossingS.resize(size);
-        }
-        spanCrossings(isa, jobs.data(), spanCount, py, v, *b.columns, crossingT.data(), crossingS.data());
+        // The crossings of the last columns whose weights were not trusted, from the plane depth.
+        redoUntrustedSpans(isa, jobs.data(), redoSpans.data(), redoSpans.size(), py, v, *b.columns, crossingT.data(),
+                           crossingS.data());
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);

@@ -102,7 +102,7 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // else exact, clamped to that range (which also maps NaN to its near end), then the field at it. The trusted
 // columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
 // eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
-// batched (rowBody): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
+// done after the row's first passes (redoUntrustedSpans): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
 // from its memo (FacePlaneMemo), made on its first such span.
 [[gnu::always_inline]] inline void redoBody(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                             double *tOut, double *sOut) {
@@ -140,12 +140,11 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
         std::memcpy(s, &newS, sizeof newS);
     }
 }
-// Spans redone together, and how far ahead their memos and vertices are fetched. Redoing a span right after its
-// first pass waited for a cache miss each time (the memo, or the face's vertices when the memo is not yet made:
-// 69% of the redo's perf samples on Blunt Fin's oblique view, which has about 550 such spans per row); a batch
-// issues those loads ahead. Deferring is safe: a redo rewrites only its own untrusted lanes (the rest of each
-// group it stores is read back unchanged), in span order.
-constexpr size_t kRedoBatch = 32;
+// How far ahead the redone spans' memos and vertices are fetched. Redoing a span right after its first pass
+// waited for a cache miss each time (the memo, or the face's vertices when the memo is not yet made: 69% of the
+// redo's perf samples on Blunt Fin's oblique view, which has about 550 such spans per row); redone in batches
+// (kRedoBatch), each issues those loads ahead. Deferring is safe: a redo rewrites only its own untrusted
+// lanes (the rest of each group it stores is read back unchanged), in span order.
 constexpr size_t kRedoPrefetchAhead = 6;
 
 [[gnu::always_inline]] inline void prefetchRedo(const SpanJob &job) {
@@ -164,13 +163,12 @@ constexpr size_t kRedoPrefetchAhead = 6;
         redoBody(jobs[which[k]], py, v, columns, t, s);
     }
 }
-__attribute__((noinline)) void redoBaseline(const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
-                                             const SpanColumns &columns, double *t, double *s) {
+void redoBaseline(const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
+                  const SpanColumns &columns, double *t, double *s) {
     redoBatch(jobs, which, n, py, v, columns, t, s);
 }
-__attribute__((noinline, target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_t *which, size_t n,
-                                                         double py, double v, const SpanColumns &columns, double *t,
-                                                         double *s) {
+__attribute__((target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_t *which, size_t n, double py,
+                                              double v, const SpanColumns &columns, double *t, double *s) {
     redoBatch(jobs, which, n, py, v, columns, t, s);
 }
 
@@ -202,32 +200,13 @@ __attribute__((noinline, target("avx2"))) void redoAvx2(const SpanJob *jobs, con
     return __builtin_expect(!isZero(untrusted), 0);
 }
 
-// Every span's first pass, the spans that need it redone in batches (kRedoBatch).
-template <void (*redo)(const SpanJob *, const uint32_t *, size_t, double, double, const SpanColumns &, double *,
-                       double *)>
-[[gnu::always_inline]] inline void rowBody(const SpanJob *jobs, size_t count, double py, double v,
-                                           const SpanColumns &columns, double *t, double *s) {
-    uint32_t pending[kRedoBatch];
-    size_t n = 0;
-    for (size_t k = 0; k < count; ++k) {
-        if (!oneSpan(jobs[k], py, v, columns, t, s)) continue;
-        pending[n++] = uint32_t(k);
-        if (n == kRedoBatch) {
-            redo(jobs, pending, n, py, v, columns, t, s);
-            n = 0;
-        }
-    }
-    if (n > 0) redo(jobs, pending, n, py, v, columns, t, s);
-}
-
-void rowBaseline(const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns, double *t,
-                 double *s) {
-    rowBody<redoBaseline>(jobs, count, py, v, columns, t, s);
+bool firstPassBaseline(const SpanJob &job, double py, double v, const SpanColumns &columns, double *t, double *s) {
+    return oneSpan(job, py, v, columns, t, s);
 }
 // AVX2 only ("fma" is not added: the bits must be the baseline's).
-__attribute__((target("avx2"))) void rowAvx2(const SpanJob *jobs, size_t count, double py, double v,
-                                             const SpanColumns &columns, double *t, double *s) {
-    rowBody<redoAvx2>(jobs, count, py, v, columns, t, s);
+__attribute__((target("avx2"))) bool firstPassAvx2(const SpanJob &job, double py, double v,
+                                                   const SpanColumns &columns, double *t, double *s) {
+    return oneSpan(job, py, v, columns, t, s);
 }
 
 } // namespace
@@ -248,12 +227,34 @@ SpanColumns::SpanColumns(int width) : width_(width) {
     }
 }
 
+bool spanFirstPass(SpanIsa isa, const SpanJob &job, double py, double v, const SpanColumns &columns, double *t,
+                   double *s) {
+    return isa == SpanIsa::kAvx2 ? firstPassAvx2(job, py, v, columns, t, s)
+                                 : firstPassBaseline(job, py, v, columns, t, s);
+}
+
+void redoUntrustedSpans(SpanIsa isa, const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
+                        const SpanColumns &columns, double *t, double *s) {
+    if (n == 0) return;
+    if (isa == SpanIsa::kAvx2)
+        redoAvx2(jobs, which, n, py, v, columns, t, s);
+    else
+        redoBaseline(jobs, which, n, py, v, columns, t, s);
+}
+
 void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns,
                    double *t, double *s) {
-    if (isa == SpanIsa::kAvx2)
-        rowAvx2(jobs, count, py, v, columns, t, s);
-    else
-        rowBaseline(jobs, count, py, v, columns, t, s);
+    uint32_t redo[kRedoBatch];
+    size_t n = 0;
+    for (size_t k = 0; k < count; ++k) {
+        if (!spanFirstPass(isa, jobs[k], py, v, columns, t, s)) continue;
+        redo[n++] = uint32_t(k);
+        if (n == kRedoBatch) {
+            redoUntrustedSpans(isa, jobs, redo, n, py, v, columns, t, s);
+            n = 0;
+        }
+    }
+    redoUntrustedSpans(isa, jobs, redo, n, py, v, columns, t, s);
 }
 
 } // namespace tetscan

@@ -60,7 +60,21 @@ class SpanColumns {
 // v = 1 - 2 py / H, in an image of `columns`: t[offset + i] and s[offset + i] for each span's columns i.
 // Writes up to 3 entries past each span's last (whole groups of four): the arrays need room for them, and a
 // span's neighbour in the arrays must come after it in `jobs` (its crossings then overwrite that excess).
+// The same as spanFirstPass on each span in turn, then redoUntrustedSpans on those it returned true for.
 void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns,
                    double *t, double *s);
+
+// spanCrossings in two steps, so that a caller can compute a span's crossings while its face is in cache (right
+// after ScreenTriangle::rowSpan): the first pass over one span, every column from the face's weights; true if
+// some column's weights are not trusted, whose crossings the span then needs from the plane depth.
+bool spanFirstPass(SpanIsa isa, const SpanJob &job, double py, double v, const SpanColumns &columns, double *t,
+                   double *s);
+// The columns with untrusted weights of the spans jobs[which[0 .. n)] (in increasing order, each one that
+// spanFirstPass returned true for), after their first passes and any number of later spans' (a span's redo
+// rewrites only its own such columns). Best called for up to kRedoBatch spans at a time, soon after their first
+// passes, while their faces are still in cache; it prefetches their plane memos and vertices ahead.
+constexpr size_t kRedoBatch = 32;
+void redoUntrustedSpans(SpanIsa isa, const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
+                        const SpanColumns &columns, double *t, double *s);
 
 } // namespace tetscan
