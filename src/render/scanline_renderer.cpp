@@ -262,7 +262,6 @@ struct ScanlineRenderer::RowScratch {
     std::vector<uint32_t> freeSlots, active; // slot numbers
     std::vector<SpanInRow> spans;            // the row's spans
     std::vector<SpanJob> jobs;               // the same for spanCrossings, with their first covered columns
-    std::vector<uint32_t> redoSpans;         // the row's spans with columns of untrusted weights
     std::vector<SpanTopology> topology;
     std::vector<Crossing> starts;       // a crossing ready for each span (face id and span filled in)
     std::vector<double> crossingT, crossingS; // every crossing of the row, span after span (SpanInRow::offset)
@@ -476,7 +475,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     for (const PendingTriangle *p : strip.active) activate(*p);
     std::vector<SpanInRow> &spans = scratch.spans;
     std::vector<SpanJob> &jobs = scratch.jobs;
-    std::vector<uint32_t> &redoSpans = scratch.redoSpans;
     std::vector<SpanTopology> &topology = scratch.topology;
     std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
                           &merged = scratch.merged;
@@ -520,7 +518,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         uint32_t spanCount = 0;
         size_t keep = 0;
         int64_t rowCrossings = 0;
-        redoSpans.clear();
+        SpanCrossingRow crossings(isa, py, v, *b.columns);
         for (size_t a = 0; a < active.size(); ++a) {
             if (a + kPrefetchAhead < active.size()) prefetchLines(&slots[active[a + kPrefetchAhead]]);
             const ScreenTriangle &st = slots[active[a]];
@@ -538,16 +536,8 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 crossingT.resize(size);
                 crossingS.resize(size);
             }
-            SpanJob &job = jobs[spanCount];
-            job = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
-            if (spanFirstPass(isa, job, py, v, *b.columns, crossingT.data(), crossingS.data())) {
-                redoSpans.push_back(spanCount);
-                if (redoSpans.size() == kRedoBatch) {
-                    redoUntrustedSpans(isa, jobs.data(), redoSpans.data(), redoSpans.size(), py, v, *b.columns,
-                                       crossingT.data(), crossingS.data());
-                    redoSpans.clear();
-                }
-            }
+            jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
+            crossings.add(jobs.data(), spanCount, crossingT.data(), crossingS.data());
             SpanInRow &q = spans[spanCount];
             q.offset = rowCrossings - first;
             q.last = last;
@@ -571,9 +561,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         stats.spans += spanCount;
         stats.fragments += uint64_t(rowCrossings);
         if (spanCount == 0) continue;
-        // The crossings of the last columns whose weights were not trusted, from the plane depth.
-        redoUntrustedSpans(isa, jobs.data(), redoSpans.data(), redoSpans.size(), py, v, *b.columns, crossingT.data(),
-                           crossingS.data());
+        crossings.finish(jobs.data(), crossingT.data(), crossingS.data());
 
         // x-bucket sort of the spans by their left end.
         std::fill(xBucket.begin(), xBucket.end(), 0u);

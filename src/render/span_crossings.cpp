@@ -102,7 +102,7 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // else exact, clamped to that range (which also maps NaN to its near end), then the field at it. The trusted
 // columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
 // eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
-// done after the row's first passes (redoUntrustedSpans): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
+// batched (SpanCrossingRow): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
 // from its memo (FacePlaneMemo), made on its first such span.
 [[gnu::always_inline]] inline void redoBody(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                             double *tOut, double *sOut) {
@@ -143,7 +143,7 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // How far ahead the redone spans' memos and vertices are fetched. Redoing a span right after its first pass
 // waited for a cache miss each time (the memo, or the face's vertices when the memo is not yet made: 69% of the
 // redo's perf samples on Blunt Fin's oblique view, which has about 550 such spans per row); redone in batches
-// (kRedoBatch), each issues those loads ahead. Deferring is safe: a redo rewrites only its own untrusted
+// (SpanCrossingRow::kRedoBatch), each issues those loads ahead. Deferring is safe: a redo rewrites only its own untrusted
 // lanes (the rest of each group it stores is read back unchanged), in span order.
 constexpr size_t kRedoPrefetchAhead = 6;
 
@@ -216,7 +216,7 @@ SpanIsa bestSpanIsa() {
     return __builtin_cpu_supports("avx2") ? SpanIsa::kAvx2 : SpanIsa::kBaseline;
 }
 
-SpanColumns::SpanColumns(int width) : width_(width) {
+SpanColumns::SpanColumns(int width) {
     const size_t n = size_t(std::max(width, 0)) + 3;
     u_.resize(n);
     planeU_.resize(n);
@@ -227,34 +227,28 @@ SpanColumns::SpanColumns(int width) : width_(width) {
     }
 }
 
-bool spanFirstPass(SpanIsa isa, const SpanJob &job, double py, double v, const SpanColumns &columns, double *t,
-                   double *s) {
-    return isa == SpanIsa::kAvx2 ? firstPassAvx2(job, py, v, columns, t, s)
-                                 : firstPassBaseline(job, py, v, columns, t, s);
+void SpanCrossingRow::add(const SpanJob *jobs, uint32_t k, double *t, double *s) {
+    const bool untrusted = isa_ == SpanIsa::kAvx2 ? firstPassAvx2(jobs[k], py_, v_, columns_, t, s)
+                                                  : firstPassBaseline(jobs[k], py_, v_, columns_, t, s);
+    if (!untrusted) return;
+    pending_[pendingCount_++] = k;
+    if (pendingCount_ == kRedoBatch) finish(jobs, t, s);
 }
 
-void redoUntrustedSpans(SpanIsa isa, const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
-                        const SpanColumns &columns, double *t, double *s) {
-    if (n == 0) return;
-    if (isa == SpanIsa::kAvx2)
-        redoAvx2(jobs, which, n, py, v, columns, t, s);
+void SpanCrossingRow::finish(const SpanJob *jobs, double *t, double *s) {
+    if (pendingCount_ == 0) return;
+    if (isa_ == SpanIsa::kAvx2)
+        redoAvx2(jobs, pending_, pendingCount_, py_, v_, columns_, t, s);
     else
-        redoBaseline(jobs, which, n, py, v, columns, t, s);
+        redoBaseline(jobs, pending_, pendingCount_, py_, v_, columns_, t, s);
+    pendingCount_ = 0;
 }
 
 void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns,
                    double *t, double *s) {
-    uint32_t redo[kRedoBatch];
-    size_t n = 0;
-    for (size_t k = 0; k < count; ++k) {
-        if (!spanFirstPass(isa, jobs[k], py, v, columns, t, s)) continue;
-        redo[n++] = uint32_t(k);
-        if (n == kRedoBatch) {
-            redoUntrustedSpans(isa, jobs, redo, n, py, v, columns, t, s);
-            n = 0;
-        }
-    }
-    redoUntrustedSpans(isa, jobs, redo, n, py, v, columns, t, s);
+    SpanCrossingRow row(isa, py, v, columns);
+    for (size_t k = 0; k < count; ++k) row.add(jobs, uint32_t(k), t, s);
+    row.finish(jobs, t, s);
 }
 
 } // namespace tetscan

@@ -47,34 +47,43 @@ struct SpanJob {
 class SpanColumns {
   public:
     explicit SpanColumns(int width);
-    int width() const { return width_; }
     const double *u() const { return u_.data(); }
     const double *planeU() const { return planeU_.data(); }
 
   private:
-    int width_;
     std::vector<double> u_, planeU_;
 };
 
-// The crossings of the spans `jobs[0 .. count)` of the row whose pixel centres lie at py, with
-// v = 1 - 2 py / H, in an image of `columns`: t[offset + i] and s[offset + i] for each span's columns i.
+// A row's crossings, span by span, so that a caller can compute a span's crossings while its face is in cache
+// (right after ScreenTriangle::rowSpan), for the row whose pixel centres lie at py, with v = 1 - 2 py / H, in an
+// image of `columns`: t[offset + i] and s[offset + i] for each span's columns i. add() computes every column
+// from the face's weights; a span with columns whose weights are not trusted is queued, and its columns are
+// redone from the plane depth kRedoBatch spans at a time, soon after their first passes while their faces are
+// still in cache, with their plane memos and vertices prefetched ahead (a span's redo rewrites only its own such
+// columns, so it may come after later spans' first passes). finish() redoes the rest.
 // Writes up to 3 entries past each span's last (whole groups of four): the arrays need room for them, and a
-// span's neighbour in the arrays must come after it in `jobs` (its crossings then overwrite that excess).
-// The same as spanFirstPass on each span in turn, then redoUntrustedSpans on those it returned true for.
+// span's neighbour in the arrays must be added after it (its crossings then overwrite that excess). The arrays
+// may move between calls (each call takes them anew); `jobs` holds every span added so far, by index.
+class SpanCrossingRow {
+  public:
+    SpanCrossingRow(SpanIsa isa, double py, double v, const SpanColumns &columns)
+        : isa_(isa), py_(py), v_(v), columns_(columns) {}
+    // The crossings of span jobs[k].
+    void add(const SpanJob *jobs, uint32_t k, double *t, double *s);
+    // The queued spans' redo; call once all of the row's spans are added.
+    void finish(const SpanJob *jobs, double *t, double *s);
+    static constexpr size_t kRedoBatch = 32;
+
+  private:
+    SpanIsa isa_;
+    double py_, v_;
+    const SpanColumns &columns_;
+    uint32_t pending_[kRedoBatch];
+    size_t pendingCount_ = 0;
+};
+
+// The crossings of the spans `jobs[0 .. count)` of one row at once (SpanCrossingRow, each span added in turn).
 void spanCrossings(SpanIsa isa, const SpanJob *jobs, size_t count, double py, double v, const SpanColumns &columns,
                    double *t, double *s);
-
-// spanCrossings in two steps, so that a caller can compute a span's crossings while its face is in cache (right
-// after ScreenTriangle::rowSpan): the first pass over one span, every column from the face's weights; true if
-// some column's weights are not trusted, whose crossings the span then needs from the plane depth.
-bool spanFirstPass(SpanIsa isa, const SpanJob &job, double py, double v, const SpanColumns &columns, double *t,
-                   double *s);
-// The columns with untrusted weights of the spans jobs[which[0 .. n)] (in increasing order, each one that
-// spanFirstPass returned true for), after their first passes and any number of later spans' (a span's redo
-// rewrites only its own such columns). Best called for up to kRedoBatch spans at a time, soon after their first
-// passes, while their faces are still in cache; it prefetches their plane memos and vertices ahead.
-constexpr size_t kRedoBatch = 32;
-void redoUntrustedSpans(SpanIsa isa, const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
-                        const SpanColumns &columns, double *t, double *s);
 
 } // namespace tetscan
