@@ -25,11 +25,16 @@ namespace {
 // column i is crossingT/S[offset + i], computed for the whole span at once when the span is made), the last
 // column it covers and the tets on its two sides (what the tie repair and the chain walk compare).
 struct SpanInRow {
-    int64_t offset; // index of the span's column-0 crossing in the row's arrays (first crossing - first column)
+    int32_t offset; // index of the span's column-0 crossing in the row's arrays (first crossing - first column)
     int32_t last;   // last covered column
     int32_t fromTet, toTet;
-    int32_t boundary; // 1 if one side is outside the mesh (the walk's inside/outside parity), else 0
 };
+static_assert(sizeof(SpanInRow) == 16, "one aligned load per crossing in the pixel loop");
+
+// Whether one side of the span's face is outside the mesh (the walk's inside/outside parity): tets are
+// numbered from 0 and kOutside is negative.
+static_assert(kOutside < 0, "crossesBoundary tests the sign");
+inline bool crossesBoundary(const SpanInRow &q) { return (q.fromTet | q.toTet) < 0; }
 
 // What is read of a span only when it starts or ends, and by the eye-inside and cell-data segments.
 struct SpanTopology {
@@ -193,7 +198,7 @@ RayWalk walkRay(const Crossing *z, size_t m, const RayWalkInput &in, RaySegment 
         const double tNext = next.t, sNext = fieldAt[qNext->offset];
         tie |= tNext <= t + kTieTolerance * (t + 1.0);
         ordered &= q->toTet == qNext->fromTet;
-        inside ^= q->boundary != 0; // a boundary face
+        inside ^= crossesBoundary(*q); // a boundary face
         if (inside) { // else a gap in a non-convex mesh, which contributes nothing
             const double len = std::max(tNext - t, 0.0) * scale;
             if (cellData) {
@@ -453,7 +458,11 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     std::vector<uint32_t> &freeSlots = scratch.freeSlots, &active = scratch.active;
     std::vector<FacePlaneMemo> &planeMemos = scratch.planeMemos; // kept from strip to strip (valid by face)
     slots.clear();
-    slots.reserve(b.slotBound);
+    if (slots.capacity() < b.slotBound) {
+        std::vector<ScreenTriangle>().swap(slots);
+        slots.reserve(b.slotBound);
+        adviseHugePages(slots); // ~4 MB read on every row: huge pages spare the row loop's TLB misses
+    }
     planeMemos.reserve(b.slotBound);
     freeSlots.clear();
     active.clear();
@@ -533,17 +542,17 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             // the lanes written past the span's end).
             if (crossingT.size() < size_t(rowCrossings + (last - first + 1) + kSpanLanePadding)) {
                 const size_t size = std::max(2 * crossingT.size(), size_t(rowCrossings + (last - first + 1) + kSpanLanePadding));
+                TETSCAN_CHECK(size < size_t(INT32_MAX)); // SpanInRow::offset (a row's crossings: width x faces)
                 crossingT.resize(size);
                 crossingS.resize(size);
             }
             jobs[spanCount] = SpanJob{&st, rowCrossings - first, first, last, &planeMemos[active[a]]};
             crossings.add(jobs.data(), spanCount, crossingT.data(), crossingS.data());
             SpanInRow &q = spans[spanCount];
-            q.offset = rowCrossings - first;
+            q.offset = int32_t(rowCrossings - first);
             q.last = last;
             q.fromTet = st.fromTet;
             q.toTet = st.toTet;
-            q.boundary = st.fromTet == kOutside || st.toTet == kOutside;
             rowCrossings += last - first + 1;
             SpanTopology &tp = topology[spanCount];
             tp.fromRow = st.fromSlope.c + st.fromSlope.cv * v;
@@ -582,7 +591,14 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         // nearly in order. Which order cannot change a pixel: the sort's (t, face id) order is strict.
         for (uint32_t k = spanCount; k-- > 0;) spanOrder[fill[size_t(jobs[k].first - region.x0)]++] = k;
 
-        zlist.clear();
+        // The pixel's crossings are zlist[0 .. zCount); each pixel's pass writes the next list into `merged`,
+        // and the two swap. Both hold at most one crossing per span of the row (grown here, never per pixel).
+        if (zlist.size() < spanCount) {
+            zlist.resize(spanCount);
+            merged.resize(spanCount);
+            added.resize(spanCount);
+        }
+        size_t zCount = 0;
         // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
         // steps; docs/design.md), updated as spans start and end.
         size_t boundaryCrossings = 0;
@@ -593,67 +609,68 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         const double *const rowT = crossingT.data(), *const rowS = crossingS.data();
         for (int i = region.x0; i < region.x1; ++i) {
             // Empty pixels cost nothing: jump to the next span's start.
-            if (zlist.empty()) {
+            if (zCount == 0) {
                 if (nextSpan == spanOrder.size()) break;
                 i = std::max(i, jobs[spanOrder[nextSpan]].first);
             }
             // Intra-scanline coherence: delete the spans that ended, insert those that start here, take each
             // crossing's depth at this pixel (computed from fixed origins with its span) and restore the order.
             const double u = (2.0 * i + 1.0) / width - 1.0;
-            // The crossings kept from the previous pixel are nearly in order: each is put in place as it is taken
-            // (an insertion sort fused with dropping the ended ones, one pass), O(n) when the order barely changes.
-            Crossing *live = zlist.data();
-            size_t n = 0;
-            for (size_t k = 0, count = zlist.size(); k < count; ++k) {
-                Crossing c = live[k];
-                const SpanInRow &q = span[c.span];
-                if (q.last < i) { // its span ended
-                    boundaryCrossings -= size_t(q.boundary);
-                    chainSum -= topology[c.span].chainStep;
-                    continue;
-                }
-                c.t = rowT[q.offset + i];
-                insertSorted(live, n++, c);
-            }
-            zlist.resize(n);
-            added.clear();
+            // Those starting here (about a dozen per pixel on Blunt Fin, against some 80 kept), sorted apart.
+            size_t addedCount = 0;
             while (nextSpan < spanOrder.size() && jobs[spanOrder[nextSpan]].first == i) {
                 const uint32_t id = spanOrder[nextSpan++];
                 Crossing c = starts[id];
                 c.t = rowT[span[id].offset + i];
-                added.push_back(c);
-                boundaryCrossings += size_t(span[id].boundary);
+                added[addedCount++] = c;
+                boundaryCrossings += size_t(crossesBoundary(span[id]));
                 chainSum += topology[id].chainStep;
             }
-            // Those starting here (about a dozen per pixel on Blunt Fin, against some 80 kept) are sorted apart and
-            // merged in, one pass, rather than each moved to its place. (t, face id) is a strict total order, so
-            // the result is the same whichever way it is reached.
-            if (!added.empty()) {
-                if (added.size() > kSortAbove)
-                    std::sort(added.begin(), added.end(), before);
-                else
-                    insertionSort(added.data(), added.size());
-                merged.resize(zlist.size() + added.size());
-                std::merge(zlist.begin(), zlist.end(), added.begin(), added.end(), merged.begin(), before);
-                zlist.swap(merged);
+            if (addedCount > kSortAbove)
+                std::sort(added.begin(), added.begin() + ptrdiff_t(addedCount), before);
+            else
+                insertionSort(added.data(), addedCount);
+            // One pass over the crossings kept from the previous pixel, nearly in order: the ended ones dropped,
+            // each refreshed and put in place as it is taken (insertion into `merged`), and the new ones merged
+            // in on the way, each taken in before the first kept crossing it precedes. An insertion sort of
+            // that sequence, O(n) when the order barely changes; (t, face id) is a strict total order, so the
+            // result is the same whichever sequence it is reached from.
+            const Crossing *const kept = zlist.data();
+            Crossing *const next = merged.data();
+            const Crossing *const newOnes = added.data();
+            size_t n = 0, a = 0;
+            for (size_t k = 0; k < zCount; ++k) {
+                Crossing c = kept[k];
+                const SpanInRow &q = span[c.span];
+                if (q.last < i) { // its span ended
+                    boundaryCrossings -= size_t(crossesBoundary(q));
+                    chainSum -= topology[c.span].chainStep;
+                    continue;
+                }
+                c.t = rowT[q.offset + i];
+                while (a < addedCount && crossingBefore(newOnes[a], c)) insertSorted(next, n++, newOnes[a++]);
+                insertSorted(next, n++, c);
             }
+            for (; a < addedCount; ++a) insertSorted(next, n++, newOnes[a]);
+            zlist.swap(merged);
+            zCount = n;
             // Crossings nearer than the near plane (in front of the orthographic eye plane) are not seen: a
             // prefix of the sorted list, so the rest of the chain stays whole.
             size_t seen = 0;
             size_t seenBoundaryCrossings = boundaryCrossings;
             uint64_t seenChainSum = chainSum;
-            for (; seen < zlist.size() && zlist[seen].t < nearDepth; ++seen) {
+            for (; seen < zCount && zlist[seen].t < nearDepth; ++seen) {
                 const SpanTopology &tp = topology[zlist[seen].span]; // not seen: out of the chain sums
-                seenBoundaryCrossings -= size_t(span[zlist[seen].span].boundary);
+                seenBoundaryCrossings -= size_t(crossesBoundary(span[zlist[seen].span]));
                 seenChainSum -= tp.chainStep;
             }
-            if (seen == zlist.size()) continue;
+            if (seen == zCount) continue;
             ++stats.pixels;
 
             // Walk the crossings front to back, after tie repairs (done in place: the next pixel's insertion
             // sort restores the (t, face id) order, so what it starts from cannot change its result).
             Crossing *z = zlist.data() + seen;
-            const size_t m = zlist.size() - seen;
+            const size_t m = zCount - seen;
             double dirLength = 1.0;
             if (!orthographic) {
                 const double du = u * camera_.halfWidth(), dv = v * camera_.halfHeight();
