@@ -98,7 +98,10 @@ double keepVisible(const TriangleSetup &setup, int width, int height, std::vecto
     std::vector<size_t> kept(static_cast<size_t>(threads), 0);
     auto rangeBegin = [&](int w) { return from + n * size_t(w) / size_t(threads); };
     const double otherCpu = runOnThreads(threads, [&](int w) {
-        std::vector<FaceBoxes> &out = w == 0 ? boxes : parts[size_t(w)];
+        // Threads 1.. fill a vector of their own, moved into `parts` at the end: the parts' headers share cache
+        // lines, which a push_back per face from each thread would pass back and forth between the cores.
+        std::vector<FaceBoxes> own;
+        std::vector<FaceBoxes> &out = w == 0 ? boxes : own;
         const size_t begin = rangeBegin(w), end = rangeBegin(w + 1);
         size_t keep = begin;
         VertexProjectionCache cache(setup);
@@ -109,6 +112,7 @@ double keepVisible(const TriangleSetup &setup, int width, int height, std::vecto
             out.push_back(b);
         }
         kept[size_t(w)] = keep - begin;
+        if (w > 0) parts[size_t(w)] = std::move(own);
     });
     size_t at = from + kept[0];
     for (int w = 1; w < threads; ++w) {

@@ -339,7 +339,9 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     const double setupWorkerCpu = runOnThreads(setupThreads, [&](int w) {
         const size_t begin = triangles.size() * size_t(w) / size_t(setupThreads);
         const size_t end = triangles.size() * size_t(w + 1) / size_t(setupThreads);
-        auto &part = b.parts[size_t(w)];
+        // Filled in a vector of the worker's own and moved into place at the end: the parts' headers share a
+        // cache line, which a push_back per face from each worker would pass back and forth between the cores.
+        std::vector<PendingTriangle, HugePageAllocator<PendingTriangle>> part;
         part.reserve(end - begin);
         ScreenTriangle st;
         ScreenBounds computed;
@@ -354,6 +356,7 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
             if (sb.colEnd <= region.x0 || sb.colBegin >= region.x1) continue;
             part.push_back({&triangles[i], sb});
         }
+        b.parts[size_t(w)] = std::move(part);
     });
     auto bucketOf = [&](const PendingTriangle &p) { return size_t(std::max(p.bounds.rowBegin, region.y0) - region.y0); };
     for (const auto &part : b.parts) {
@@ -453,7 +456,9 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     const double orthographic = camera_.orthographic();
     const double terminateBelow = options_.terminationTransmittance;
     const double nearDepth = setup_.nearDepth();
-    RenderStats &stats = strip.stats;
+    // Counted here and stored at the end: the strips' stats lie side by side, and another thread renders the next
+    // strip at the same time.
+    RenderStats stats;
     std::vector<ScreenTriangle> &slots = scratch.slots;
     std::vector<uint32_t> &freeSlots = scratch.freeSlots, &active = scratch.active;
     std::vector<FacePlaneMemo> &planeMemos = scratch.planeMemos; // kept from strip to strip (valid by face)
@@ -713,6 +718,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             out[3] = float(acc.a);
         }
     }
+    strip.stats = stats;
 }
 
 } // namespace tetscan
