@@ -6,6 +6,7 @@
 #include "core/progress.h"
 #include "core/run_on_threads.h"
 #include "render/span_crossings.h"
+#include "render/z_list.h"
 #include "render/vertex_projection_cache.h"
 
 #include <algorithm>
@@ -43,32 +44,6 @@ struct SpanTopology {
     uint64_t chainStep; // tetHash(toTet) - tetHash(fromTet), for the chain check
 };
 
-// One crossing of the current pixel's z-list: its depth and the span it belongs to (16 bytes, so that the
-// insertion sort moves little).
-struct Crossing {
-    double t; // ray parameter (world distance / |D|)
-    uint32_t faceId;
-    uint32_t span;
-};
-
-inline bool crossingBefore(const Crossing &a, const Crossing &b) {
-    return a.t < b.t || (a.t == b.t && a.faceId < b.faceId);
-}
-// The same as a function object, so that std::sort and std::merge inline the comparisons.
-constexpr auto before = [](const Crossing &a, const Crossing &b) { return crossingBefore(a, b); };
-
-// Puts c into the sorted z[0 .. n), which becomes the sorted z[0 .. n]: O(1) when c belongs at the end.
-inline void insertSorted(Crossing *z, size_t n, Crossing c) {
-    size_t at = n;
-    for (; at > 0 && crossingBefore(c, z[at - 1]); --at) z[at] = z[at - 1];
-    z[at] = c;
-}
-
-// Sorts [z, z + n) by crossingBefore: O(n) when the order barely changes.
-inline void insertionSort(Crossing *z, size_t n) {
-    for (size_t a = 1; a < n; ++a) insertSorted(z, a, z[a]);
-}
-
 // A 64-bit hash of a tet id (0 for the outside), for the order-independent chain check.
 inline uint64_t tetHash(int32_t tet) {
     if (tet == kOutside) return 0;
@@ -97,10 +72,6 @@ constexpr size_t kSetupFacesPerThread = 4096;
 
 // Entries past a span's crossings that spanCrossings may write (it writes whole groups of four).
 constexpr int64_t kSpanLanePadding = 3;
-
-// More crossings than this starting at one pixel are sorted by std::sort rather than by insertion (O(q^2)
-// for q in random order; below a few dozen insertion is faster).
-constexpr size_t kSortAbove = 32;
 
 // Crossings closer than this in t (relative) are treated as simultaneous: far above the rounding error of
 // an interpolated depth (a few ulps) and far below any segment that can change a pixel (docs/design.md).
@@ -631,10 +602,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 boundaryCrossings += size_t(crossesBoundary(span[id]));
                 chainSum += topology[id].chainStep;
             }
-            if (addedCount > kSortAbove)
-                std::sort(added.begin(), added.begin() + ptrdiff_t(addedCount), before);
-            else
-                insertionSort(added.data(), addedCount);
+            sortCrossings(added.data(), addedCount);
             // One pass over the crossings kept from the previous pixel, nearly in order: the ended ones dropped,
             // each refreshed and put in place as it is taken (insertion into `merged`), and the new ones merged
             // in on the way, each taken in before the first kept crossing it precedes. An insertion sort of

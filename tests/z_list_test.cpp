@@ -1,0 +1,91 @@
+// The z-list's order and sorts (src/render/z_list.h): sortCrossings and insertSorted give the (depth, face id)
+// order of std::sort whatever the input order, both when the insertion runs to the end and when its move
+// budget sends it to std::sort; ties in depth are broken by the face id.
+#include "render/z_list.h"
+
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+namespace tetscan {
+namespace {
+
+// n crossings with distinct face ids 0 .. n - 1 and depths from a few values (so that ties occur), in an
+// order drawn by RapidCheck: shuffled, sorted with a few swaps, or reversed.
+std::vector<Crossing> drawCrossings(size_t n) {
+    const int depthValues = *rc::gen::inRange(1, 8);
+    std::vector<Crossing> z(n);
+    for (size_t k = 0; k < n; ++k)
+        z[k] = Crossing{0.25 * *rc::gen::inRange(0, depthValues), uint32_t(k), uint32_t(n - k)};
+    const int order = *rc::gen::inRange(0, 3);
+    if (order == 0) {
+        const auto permutation = *rc::gen::unique<std::vector<size_t>>(n, rc::gen::inRange<size_t>(0, n));
+        std::vector<Crossing> shuffled(n);
+        for (size_t k = 0; k < n; ++k) shuffled[k] = z[permutation[k]];
+        z = shuffled;
+    } else {
+        std::sort(z.begin(), z.end(), crossingBefore);
+        if (order == 1) {
+            const int swaps = *rc::gen::inRange(0, 4);
+            for (int s = 0; s < swaps && n > 1; ++s)
+                std::swap(z[*rc::gen::inRange<size_t>(0, n)], z[*rc::gen::inRange<size_t>(0, n)]);
+        } else {
+            std::reverse(z.begin(), z.end());
+        }
+    }
+    return z;
+}
+
+bool sameCrossings(const std::vector<Crossing> &a, const std::vector<Crossing> &b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const Crossing &x, const Crossing &y) {
+        return x.t == y.t && x.faceId == y.faceId && x.span == y.span;
+    });
+}
+
+RC_GTEST_PROP(ZList, SortCrossingsGivesTheStrictOrderOfStdSort, ()) {
+    const size_t n = *rc::gen::inRange<size_t>(0, 400);
+    std::vector<Crossing> z = drawCrossings(n);
+    std::vector<Crossing> expected = z;
+    std::sort(expected.begin(), expected.end(), crossingBefore);
+    sortCrossings(z.data(), z.size());
+    RC_ASSERT(sameCrossings(z, expected));
+}
+
+RC_GTEST_PROP(ZList, InsertSortedKeepsTheListSorted, ()) {
+    const size_t n = *rc::gen::inRange<size_t>(1, 200);
+    const std::vector<Crossing> drawn = drawCrossings(n);
+    std::vector<Crossing> z(n);
+    for (size_t k = 0; k < n; ++k) insertSorted(z.data(), k, drawn[k]);
+    std::vector<Crossing> expected = drawn;
+    std::sort(expected.begin(), expected.end(), crossingBefore);
+    RC_ASSERT(sameCrossings(z, expected));
+}
+
+// Both of sortCrossings' ways are taken: a reversed list of n needs n (n - 1) / 2 moves, within the budget of
+// kInsertionMovesPerCrossing * n for n <= 2 * 32 + 1 and beyond it above (the std::sort fallback).
+TEST(ZList, ReversedListsOnBothSidesOfTheMoveBudgetAreSorted) {
+    static_assert(kInsertionMovesPerCrossing == 32, "the sizes below straddle the budget for 32 moves per crossing");
+    for (size_t n : {size_t(2), size_t(64), size_t(65), size_t(66), size_t(67), size_t(1000)}) {
+        std::vector<Crossing> z(n);
+        for (size_t k = 0; k < n; ++k) z[k] = Crossing{double(n - k), uint32_t(k), 0};
+        sortCrossings(z.data(), n);
+        for (size_t k = 0; k < n; ++k) {
+            EXPECT_EQ(z[k].t, double(k + 1)) << "n = " << n << ", k = " << k;
+            EXPECT_EQ(z[k].faceId, uint32_t(n - 1 - k)) << "n = " << n << ", k = " << k;
+        }
+    }
+}
+
+TEST(ZList, EqualDepthsAreOrderedByFaceId) {
+    std::vector<Crossing> z = {{1.0, 7, 0}, {0.5, 9, 1}, {1.0, 3, 2}, {0.5, 2, 3}};
+    sortCrossings(z.data(), z.size());
+    const uint32_t ids[] = {2, 9, 3, 7};
+    for (size_t k = 0; k < z.size(); ++k) EXPECT_EQ(z[k].faceId, ids[k]) << "position " << k;
+}
+
+} // namespace
+} // namespace tetscan
