@@ -5,6 +5,7 @@
 #include "core/huge_page_allocator.h"
 #include "core/progress.h"
 #include "core/run_on_threads.h"
+#include "render/row_range.h"
 #include "render/span_crossings.h"
 #include "render/z_list.h"
 #include "render/vertex_projection_cache.h"
@@ -16,6 +17,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <atomic>
+#include <deque>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 namespace tetscan {
@@ -226,6 +230,7 @@ struct ScanlineRenderer::Buckets {
     std::vector<uint32_t> bucketStart; // faces first active on row y0 + r: byRow[bucketStart[r] .. [r + 1])
     std::vector<const PendingTriangle *> byRow;
     const SpanColumns *columns = nullptr; // the image's per-column values for spanCrossings
+    std::vector<double> workBefore; // estimated work of rows y0 .. y0 + r - 1 (the strips' cuts and splits)
     size_t slotBound = 0; // screen triangles a strip holds at once, at most (faces of the previous row + new ones)
     Progress *progress = nullptr;
 };
@@ -247,20 +252,26 @@ struct ScanlineRenderer::RowScratch {
     std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back
 };
 
-// A strip of rows [y0, y1) rendered by one task, with the faces active on its first row that entered an
-// earlier bucket.
+// A strip of rows from y0 rendered by one thread, with the faces active on its first row that entered an
+// earlier bucket; its rows not yet rendered are `rows`, whose back another thread may take (a strip of its own).
 struct ScanlineRenderer::Strip {
-    int y0 = 0, y1 = 0;
+    Strip(int first, int end, std::vector<const PendingTriangle *> activeOnFirst)
+        : y0(first), active(std::move(activeOnFirst)), rows(first, end) {}
+    int y0;
     std::vector<const PendingTriangle *> active;
+    RowRange rows;
     RenderStats stats;
 };
 
 namespace {
 
-// Strips per thread when a region is rendered by several: each strip completes the set-up of the faces
-// already active on its first row once more, so few strips, sized by estimated work (below) so that
-// dynamic assignment still evens them out.
-constexpr int kStripsPerThread = 4;
+// Strips per thread when a region is rendered by several, cut at equal estimated work (below): each strip
+// completes the set-up of the faces already active on its first row once more, so few; a thread that runs out
+// takes the back half (by estimated work) of the strip with the most left (stealStrip), so the threads finish
+// together however wrong the estimate.
+constexpr int kStripsPerThread = 1;
+// A strip with fewer rows left than this is not split (the new strip's set-up would cost more than it saves).
+constexpr int kMinSplitRows = 4;
 // Estimated cost of a face's span on one row, in candidate pixels (span set-up against per-pixel work; for
 // the strip sizes only, which cannot change a pixel).
 constexpr double kSpanCostInPixels = 8;
@@ -352,7 +363,7 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     // work (candidate pixels plus a span cost per face and row). Each strip starts from the faces active on
     // its first row, taken from one sweep of the inter-scanline update (cheap: no set-up, no spans).
     const int stripCount = threads == 1 ? 1 : std::min(rows, threads * kStripsPerThread);
-    std::vector<Strip> strips(static_cast<size_t>(stripCount));
+    std::deque<Strip> strips; // stable addresses: stealStrip adds strips while others are rendered
     {
         // Row r's estimated work is rowWork[r] after the prefix sum; strip k starts at the first row where the
         // work before it reaches k / stripCount of the total (every strip at least one row).
@@ -369,10 +380,12 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
                 --activeCount[size_t(r1)];
             }
         double total = 0;
+        b.workBefore.assign(size_t(rows) + 1, 0.0);
         for (int r = 0; r < rows; ++r) {
             if (r > 0) rowWork[size_t(r)] += rowWork[size_t(r - 1)];
             if (r > 0) activeCount[size_t(r)] += activeCount[size_t(r - 1)];
             total += rowWork[size_t(r)];
+            b.workBefore[size_t(r) + 1] = total;
             const int64_t entering = b.bucketStart[size_t(r) + 1] - b.bucketStart[size_t(r)];
             b.slotBound = std::max(b.slotBound, size_t((r > 0 ? activeCount[size_t(r - 1)] : 0) + entering));
         }
@@ -380,10 +393,8 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
         std::vector<const PendingTriangle *> active;
         int row = region.y0;
         for (int k = 0; k < stripCount; ++k) {
-            Strip &s = strips[size_t(k)];
-            s.y0 = region.y0 + stripStart[size_t(k)];
-            s.y1 = region.y0 + stripStart[size_t(k) + 1];
-            for (; row < s.y0; ++row) {
+            const int y0 = region.y0 + stripStart[size_t(k)], y1 = region.y0 + stripStart[size_t(k) + 1];
+            for (; row < y0; ++row) {
                 const size_t r = size_t(row - region.y0);
                 for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i) active.push_back(b.byRow[i]);
                 size_t keep = 0;
@@ -391,18 +402,24 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
                     if (p->bounds.rowEnd > row + 1) active[keep++] = p;
                 active.resize(keep);
             }
-            s.active = active;
+            strips.emplace_back(y0, y1, active);
         }
     }
 
     Progress progress("render", uint64_t(rows), showProgress);
     b.progress = &progress;
-    // Strips are taken in turn from a shared counter; which thread renders which strip cannot change a
-    // pixel (each is computed from fixed origins), so the image is the same bits for any thread count.
+    // Strips are taken in turn from a shared counter, then split while one has rows enough left; which thread
+    // renders which rows cannot change a pixel (each is computed from fixed origins), so the image is the same
+    // bits for any thread count and any split.
+    std::vector<Strip *> initial;
+    for (Strip &s : strips) initial.push_back(&s);
     std::atomic<size_t> next{0};
+    std::mutex splitting; // over `strips`, for stealStrip
     const double workerCpu = setupWorkerCpu + runOnThreads(threads, [&](int) {
         RowScratch scratch;
-        for (size_t k; (k = next.fetch_add(1)) < strips.size();) renderStrip(b, strips[k], scratch, image, originX, originY);
+        for (size_t k; (k = next.fetch_add(1)) < initial.size();) renderStrip(b, *initial[k], scratch, image, originX, originY);
+        if (threads == 1) return;
+        while (Strip *s = stealStrip(b, strips, splitting)) renderStrip(b, *s, scratch, image, originX, originY);
     });
     progress.finish();
     for (const Strip &s : strips) {
@@ -417,6 +434,43 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     stats.renderSeconds = wallSeconds() - wall0;
     stats.renderCpuSeconds = threadCpuSeconds() - cpu0 + workerCpu;
     return stats;
+}
+
+ScanlineRenderer::Strip *ScanlineRenderer::stealStrip(const Buckets &b, std::deque<Strip> &strips, std::mutex &splitting) {
+    const std::lock_guard<std::mutex> lock(splitting);
+    // The strip with the most estimated work left, split where half of it is left.
+    const int y0 = b.region.y0;
+    auto workLeft = [&](int next, int end) { return b.workBefore[size_t(end - y0)] - b.workBefore[size_t(next - y0)]; };
+    Strip *victim = nullptr;
+    double most = 0;
+    for (Strip &s : strips) {
+        int next, end;
+        s.rows.peek(next, end);
+        if (end - next >= kMinSplitRows && workLeft(next, end) > most) {
+            victim = &s;
+            most = workLeft(next, end);
+        }
+    }
+    if (!victim) return nullptr;
+    auto half = [&](int next, int end) {
+        if (end - next < kMinSplitRows) return next; // no split
+        const double target = b.workBefore[size_t(next - y0)] + 0.5 * workLeft(next, end);
+        int mid = next + 1;
+        while (mid < end - 1 && b.workBefore[size_t(mid - y0)] < target) ++mid;
+        return mid;
+    };
+    int from, to;
+    if (!victim->rows.split(half, from, to)) return nullptr;
+    // The faces active on row `from` from earlier buckets: those of the victim's first row still alive there, and
+    // those of the buckets in between.
+    std::vector<const PendingTriangle *> active;
+    for (const PendingTriangle *p : victim->active)
+        if (p->bounds.rowEnd > from) active.push_back(p);
+    for (size_t r = size_t(victim->y0 - y0); r < size_t(from - y0); ++r)
+        for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i)
+            if (b.byRow[i]->bounds.rowEnd > from) active.push_back(b.byRow[i]);
+    strips.emplace_back(from, to, std::move(active));
+    return &strips.back();
 }
 
 void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &scratch, Image &image, int originX,
@@ -458,6 +512,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         active.push_back(slot);
     };
     for (const PendingTriangle *p : strip.active) activate(*p);
+    // The strip's rows, claimed one at a time (another thread may have taken the back of them, RowRange).
     std::vector<SpanInRow> &spans = scratch.spans;
     std::vector<SpanJob> &jobs = scratch.jobs;
     std::vector<SpanTopology> &topology = scratch.topology;
@@ -469,7 +524,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     xBucket.assign(size_t(cols) + 1, 0u);
     const SpanIsa isa = bestSpanIsa();
 
-    for (int j = strip.y0; j < strip.y1; ++j) {
+    for (int j; (j = strip.rows.claim()) >= 0;) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
         // A bucket's faces lie all over the pending and render-triangle arrays (face order): both are
