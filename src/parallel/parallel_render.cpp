@@ -164,8 +164,10 @@ template <typename Keep> void keepFaces(std::vector<RenderTriangle> &tris, std::
     size_t kept = 0;
     for (size_t i = 0; i < tris.size(); ++i)
         if (keep(i)) {
-            tris[kept] = tris[i];
-            boxes[kept] = boxes[i];
+            if (kept != i) { // a face kept in place is not copied onto itself (170 bytes each)
+                tris[kept] = tris[i];
+                boxes[kept] = boxes[i];
+            }
             ++kept;
         }
     tris.resize(kept);
@@ -300,7 +302,13 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
         me.phasesCpu.estimate += keepVisible(setup, width, height, local, boxes, 0, rankThreads);
     });
     Region region{0, 0, width, height};
-    if (frame.scheme == Scheme::Horizontal) {
+    if (ranks == 1) {
+        // One rank renders the whole image with every face it kept: there is no partition to compute and nothing
+        // to route (either scheme gives the one region; the estimate's counts below still come from the boxes).
+        lap(&PhaseSeconds::estimate);
+        lap(&PhaseSeconds::partition);
+        lap(&PhaseSeconds::exchange);
+    } else if (frame.scheme == Scheme::Horizontal) {
         const auto hist = groupHistograms(comm, boxes, region, false);
         lap(&PhaseSeconds::estimate);
         const std::vector<Region> bands = horizontalPartition(BandWork(hist.first, k), width, height, ranks);
