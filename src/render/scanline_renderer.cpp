@@ -359,9 +359,10 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     }
     stats.setupCpuSeconds = threadCpuSeconds() - cpu0 + setupWorkerCpu;
 
-    // Strips of rows, several per thread so that uneven rows even out, cut at equal shares of the estimated
-    // work (candidate pixels plus a span cost per face and row). Each strip starts from the faces active on
-    // its first row, taken from one sweep of the inter-scanline update (cheap: no set-up, no spans).
+    // Strips of rows (kStripsPerThread per thread) cut at equal shares of the estimated work (candidate pixels
+    // plus a span cost per face and row); uneven rows are evened out by splitting strips (stealStrip). Each strip
+    // starts from the faces active on its first row, taken from one sweep of the inter-scanline update (cheap:
+    // no set-up, no spans).
     const int stripCount = threads == 1 ? 1 : std::min(rows, threads * kStripsPerThread);
     std::deque<Strip> strips; // stable addresses: stealStrip adds strips while others are rendered
     {
@@ -512,7 +513,6 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         active.push_back(slot);
     };
     for (const PendingTriangle *p : strip.active) activate(*p);
-    // The strip's rows, claimed one at a time (another thread may have taken the back of them, RowRange).
     std::vector<SpanInRow> &spans = scratch.spans;
     std::vector<SpanJob> &jobs = scratch.jobs;
     std::vector<SpanTopology> &topology = scratch.topology;
@@ -524,6 +524,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     xBucket.assign(size_t(cols) + 1, 0u);
     const SpanIsa isa = bestSpanIsa();
 
+    // The strip's rows, claimed one at a time (another thread may take the back of them: stealStrip).
     for (int j; (j = strip.rows.claim()) >= 0;) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
