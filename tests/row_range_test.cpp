@@ -1,5 +1,6 @@
 // RowRange (src/render/row_range.h): the owner claims a strip's rows in order, a split hands the back of the
-// range to another thread, and however the two interleave every row is claimed exactly once.
+// range to another thread, and however the two interleave every row is claimed exactly once; halfOfWork cuts
+// the unclaimed rows where half of their estimated work lies on each side.
 #include "render/row_range.h"
 
 #include <gtest/gtest.h>
@@ -91,6 +92,39 @@ TEST(RowRange, ConcurrentClaimsAndSplitsClaimEveryRowOnce) {
     for (std::thread &t : thieves) t.join();
     EXPECT_GT(splits.load(), 0);
     for (int row = 0; row < kRows; ++row) ASSERT_EQ(claimed[size_t(row)].load(), 1) << "row " << row;
+}
+
+// Prefix sums of per-row work: workBefore[r] = work of rows first .. first + r - 1.
+std::vector<double> prefixOf(const std::vector<double> &rowWork) {
+    std::vector<double> before(rowWork.size() + 1, 0.0);
+    for (size_t r = 0; r < rowWork.size(); ++r) before[r + 1] = before[r] + rowWork[r];
+    return before;
+}
+
+TEST(HalfOfWork, CutsUniformRowsInTheMiddle) {
+    const std::vector<double> before = prefixOf(std::vector<double>(10, 1.0)); // rows 100 .. 109
+    EXPECT_EQ(halfOfWork(before, 100, 100, 110, 4), 105);
+    EXPECT_EQ(halfOfWork(before, 100, 104, 110, 4), 107); // rows 104 .. 109 left: 3 and 3
+}
+
+TEST(HalfOfWork, FollowsTheWorkNotTheRowCount) {
+    // Rows 0 .. 7; the last two hold almost all of the work.
+    const std::vector<double> before = prefixOf({1, 1, 1, 1, 1, 1, 50, 50});
+    EXPECT_EQ(halfOfWork(before, 0, 0, 8, 4), 7); // rows 0 .. 6 hold 56 of 106: the owner keeps them
+    // Front-heavy: the cut comes right after the heavy row.
+    const std::vector<double> front = prefixOf({90, 1, 1, 1, 1, 1});
+    EXPECT_EQ(halfOfWork(front, 0, 0, 6, 4), 1);
+}
+
+TEST(HalfOfWork, LeavesShortRangesWholeAndCutsInsideTheRange) {
+    const std::vector<double> before = prefixOf(std::vector<double>(20, 1.0));
+    EXPECT_EQ(halfOfWork(before, 0, 5, 8, 4), 5);  // 3 rows left, fewer than 4: no cut
+    EXPECT_EQ(halfOfWork(before, 0, 5, 9, 4), 7);  // 4 rows: two each
+    EXPECT_EQ(halfOfWork(before, 0, 5, 6, 1), 5);  // one row cannot be cut
+    const std::vector<double> idle = prefixOf(std::vector<double>(20, 0.0)); // no work at all: a cut inside
+    const int mid = halfOfWork(idle, 0, 3, 12, 4);
+    EXPECT_GT(mid, 3);
+    EXPECT_LT(mid, 12);
 }
 
 } // namespace

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace tetscan {
 
@@ -52,5 +54,18 @@ class RowRange {
     static int end(uint64_t v) { return int(uint32_t(v >> 32)); }
     std::atomic<uint64_t> state_;
 };
+
+// Where to cut the unclaimed rows [next, end) of a strip so that each side has about half of their estimated
+// work: workBefore[r - first] is the work of the rows from `first` up to r - 1 (a prefix sum, non-decreasing).
+// The smallest mid in (next, end) whose work before it reaches half (at most end - 1), or next (no cut) when
+// fewer than minRows rows are left.
+inline int halfOfWork(const std::vector<double> &workBefore, int first, int next, int end, int minRows) {
+    if (end - next < minRows || end - next < 2) return next;
+    auto before = [&](int row) { return workBefore[size_t(row - first)]; };
+    const double target = before(next) + 0.5 * (before(end) - before(next));
+    int mid = next + 1;
+    while (mid < end - 1 && before(mid) < target) ++mid;
+    return mid;
+}
 
 } // namespace tetscan

@@ -453,13 +453,7 @@ ScanlineRenderer::Strip *ScanlineRenderer::stealStrip(const Buckets &b, std::deq
         }
     }
     if (!victim) return nullptr;
-    auto half = [&](int next, int end) {
-        if (end - next < kMinSplitRows) return next; // no split
-        const double target = b.workBefore[size_t(next - y0)] + 0.5 * workLeft(next, end);
-        int mid = next + 1;
-        while (mid < end - 1 && b.workBefore[size_t(mid - y0)] < target) ++mid;
-        return mid;
-    };
+    auto half = [&](int next, int end) { return halfOfWork(b.workBefore, y0, next, end, kMinSplitRows); };
     int from, to;
     if (!victim->rows.split(half, from, to)) return nullptr;
     // The faces active on row `from` from earlier buckets: those of the victim's first row still alive there, and
