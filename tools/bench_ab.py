@@ -10,7 +10,9 @@ agree (a change that alters the image is not a timing question).
     tools/bench_ab.py OLD/tools/bench_frame NEW/tools/bench_frame ../shared/data/bluntfin/bluntfin_tets.vtk \\
         --rounds 10 -- --azimuth 30 --elevation 20 --zoom 1.2
 
-Arguments after `--` go to bench_frame. With --plot PNG, draws each round's pair.
+Arguments after `--` go to bench_frame. With --plot PNG, draws each round's pair. --metric render_wall_s compares
+the render's wall time instead of the row loop's CPU time (for `-- --threads 2`: with several threads the wall time
+is what idle threads lengthen, and CPU time sums over them).
 """
 import argparse
 import json
@@ -19,10 +21,10 @@ import subprocess
 import sys
 
 
-def run(binary, mesh, frames, extra):
+def run(binary, mesh, frames, extra, metric):
     out = subprocess.run([binary, mesh, "--frames", str(frames)] + extra, check=True, capture_output=True, text=True)
     d = json.loads(out.stdout)
-    return d["row_loop_cpu_s"]["min"], d["setup_cpu_s"]["min"], d["image_fnv1a"]
+    return d[metric]["min"], d["setup_cpu_s"]["min"], d["image_fnv1a"]
 
 
 def main():
@@ -33,6 +35,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=10)
     ap.add_argument("--frames", type=int, default=3)
     ap.add_argument("--plot", help="PNG of each round's row loop, A against B")
+    ap.add_argument("--metric", choices=["row_loop_cpu_s", "render_wall_s"], default="row_loop_cpu_s",
+                    help="bench_frame's figure compared (each process's minimum over its frames)")
     argv = sys.argv[1:]
     extra = argv[argv.index("--") + 1:] if "--" in argv else []
     args = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
@@ -41,18 +45,20 @@ def main():
     checksums = {"a": set(), "b": set()}
     for _ in range(args.rounds):
         for key in ("a", "b"):
-            row, setup, fnv = run(getattr(args, key), args.mesh, args.frames, args.extra)
-            rows[key].append({"row_loop_cpu_s": row, "setup_cpu_s": setup})
+            value, setup, fnv = run(getattr(args, key), args.mesh, args.frames, args.extra, args.metric)
+            rows[key].append({args.metric: value, "setup_cpu_s": setup})
             checksums[key].add(fnv)
+    m = args.metric
     result = {"mesh": args.mesh, "bench_frame_options": args.extra, "rounds": args.rounds, "frames": args.frames,
+              "metric": m,
               "same_image": checksums["a"] == checksums["b"] and len(checksums["a"]) == 1,
               "image_fnv1a": sorted(checksums["a"] | checksums["b"])}
     for key in ("a", "b"):
-        values = [r["row_loop_cpu_s"] for r in rows[key]]
-        result[key] = {"binary": getattr(args, key), "row_loop_cpu_s_min": min(values),
-                       "row_loop_cpu_s_median": statistics.median(values), "runs": rows[key]}
-    a, b = (result[k]["row_loop_cpu_s_median"] for k in ("a", "b"))
-    result["b_lower_in_rounds"] = sum(1 for x, y in zip(rows["a"], rows["b"]) if y["row_loop_cpu_s"] < x["row_loop_cpu_s"])
+        values = [r[m] for r in rows[key]]
+        result[key] = {"binary": getattr(args, key), m + "_min": min(values), m + "_median": statistics.median(values),
+                       "runs": rows[key]}
+    a, b = (result[k][m + "_median"] for k in ("a", "b"))
+    result["b_lower_in_rounds"] = sum(1 for x, y in zip(rows["a"], rows["b"]) if y[m] < x[m])
     result["median_ratio_b_over_a"] = b / a
     print(json.dumps(result, indent=2))
     if args.plot:
@@ -61,9 +67,9 @@ def main():
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for key, label in (("a", "A " + args.a), ("b", "B " + args.b)):
-            ax.plot(range(1, args.rounds + 1), [r["row_loop_cpu_s"] for r in rows[key]], "o-", label=label)
+            ax.plot(range(1, args.rounds + 1), [r[m] for r in rows[key]], "o-", label=label)
         ax.set_xlabel("round (A then B)")
-        ax.set_ylabel("row loop CPU s (min of %d frames)" % args.frames)
+        ax.set_ylabel("%s (min of %d frames)" % ("row loop CPU s" if m == "row_loop_cpu_s" else "render wall s", args.frames))
         ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(args.plot, dpi=120)
