@@ -18,7 +18,6 @@
 #include <cstring>
 #include <atomic>
 #include <deque>
-#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -263,11 +262,20 @@ struct ScanlineRenderer::Strip {
     RenderStats stats;
 };
 
+// The strips of a region: those cut before the threads start, and those split off them since (steal).
+struct ScanlineRenderer::StripPool {
+    std::deque<Strip> strips; // stable addresses: steal() adds strips while others are rendered
+    std::mutex splitting;     // over `strips`, for steal()
+    // Splits off, as a new strip, the back half of the strip with the most estimated work left; nullptr when
+    // none has enough rows left.
+    Strip *steal(const Buckets &b);
+};
+
 namespace {
 
 // Strips per thread when a region is rendered by several, cut at equal estimated work (below): each strip
 // completes the set-up of the faces already active on its first row once more, so few; a thread that runs out
-// takes the back half (by estimated work) of the strip with the most left (stealStrip), so the threads finish
+// takes the back half (by estimated work) of the strip with the most left (StripPool::steal), so the threads finish
 // together however wrong the estimate.
 constexpr int kStripsPerThread = 1;
 // A strip with fewer rows left than this is not split (the new strip's set-up would cost more than it saves).
@@ -360,11 +368,12 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     stats.setupCpuSeconds = threadCpuSeconds() - cpu0 + setupWorkerCpu;
 
     // Strips of rows (kStripsPerThread per thread) cut at equal shares of the estimated work (candidate pixels
-    // plus a span cost per face and row); uneven rows are evened out by splitting strips (stealStrip). Each strip
+    // plus a span cost per face and row); uneven rows are evened out by splitting strips (StripPool::steal). Each strip
     // starts from the faces active on its first row, taken from one sweep of the inter-scanline update (cheap:
     // no set-up, no spans).
     const int stripCount = threads == 1 ? 1 : std::min(rows, threads * kStripsPerThread);
-    std::deque<Strip> strips; // stable addresses: stealStrip adds strips while others are rendered
+    StripPool pool;
+    std::deque<Strip> &strips = pool.strips;
     {
         // Row r's estimated work is rowWork[r] after the prefix sum; strip k starts at the first row where the
         // work before it reaches k / stripCount of the total (every strip at least one row).
@@ -415,12 +424,11 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     std::vector<Strip *> initial;
     for (Strip &s : strips) initial.push_back(&s);
     std::atomic<size_t> next{0};
-    std::mutex splitting; // over `strips`, for stealStrip
     const double workerCpu = setupWorkerCpu + runOnThreads(threads, [&](int) {
         RowScratch scratch;
         for (size_t k; (k = next.fetch_add(1)) < initial.size();) renderStrip(b, *initial[k], scratch, image, originX, originY);
         if (threads == 1) return;
-        while (Strip *s = stealStrip(b, strips, splitting)) renderStrip(b, *s, scratch, image, originX, originY);
+        while (Strip *s = pool.steal(b)) renderStrip(b, *s, scratch, image, originX, originY);
     });
     progress.finish();
     for (const Strip &s : strips) {
@@ -435,37 +443,6 @@ RenderStats ScanlineRenderer::renderInto(const std::vector<RenderTriangle> &tria
     stats.renderSeconds = wallSeconds() - wall0;
     stats.renderCpuSeconds = threadCpuSeconds() - cpu0 + workerCpu;
     return stats;
-}
-
-ScanlineRenderer::Strip *ScanlineRenderer::stealStrip(const Buckets &b, std::deque<Strip> &strips, std::mutex &splitting) {
-    const std::lock_guard<std::mutex> lock(splitting);
-    // The strip with the most estimated work left, split where half of it is left.
-    const int y0 = b.region.y0;
-    auto workLeft = [&](int next, int end) { return b.workBefore[size_t(end - y0)] - b.workBefore[size_t(next - y0)]; };
-    Strip *victim = nullptr;
-    double most = 0;
-    for (Strip &s : strips) {
-        int next, end;
-        s.rows.peek(next, end);
-        if (end - next >= kMinSplitRows && workLeft(next, end) > most) {
-            victim = &s;
-            most = workLeft(next, end);
-        }
-    }
-    if (!victim) return nullptr;
-    auto half = [&](int next, int end) { return halfOfWork(b.workBefore, y0, next, end, kMinSplitRows); };
-    int from, to;
-    if (!victim->rows.split(half, from, to)) return nullptr;
-    // The faces active on row `from` from earlier buckets: those of the victim's first row still alive there, and
-    // those of the buckets in between.
-    std::vector<const PendingTriangle *> active;
-    for (const PendingTriangle *p : victim->active)
-        if (p->bounds.rowEnd > from) active.push_back(p);
-    for (size_t r = size_t(victim->y0 - y0); r < size_t(from - y0); ++r)
-        for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i)
-            if (b.byRow[i]->bounds.rowEnd > from) active.push_back(b.byRow[i]);
-    strips.emplace_back(from, to, std::move(active));
-    return &strips.back();
 }
 
 void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &scratch, Image &image, int originX,
@@ -518,7 +495,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     xBucket.assign(size_t(cols) + 1, 0u);
     const SpanIsa isa = bestSpanIsa();
 
-    // The strip's rows, claimed one at a time (another thread may take the back of them: stealStrip).
+    // The strip's rows, claimed one at a time (another thread may take the back of them: StripPool::steal).
     for (int j; (j = strip.rows.claim()) >= 0;) {
         // Inter-scanline coherence: add the triangles whose first row this is, drop those that ended.
         const size_t r = size_t(j - region.y0);
@@ -737,6 +714,37 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
         }
     }
     strip.stats = stats;
+}
+
+ScanlineRenderer::Strip *ScanlineRenderer::StripPool::steal(const Buckets &b) {
+    const std::lock_guard<std::mutex> lock(splitting);
+    // The strip with the most estimated work left, split where half of it is left.
+    const int y0 = b.region.y0;
+    auto workLeft = [&](int next, int end) { return b.workBefore[size_t(end - y0)] - b.workBefore[size_t(next - y0)]; };
+    Strip *victim = nullptr;
+    double most = 0;
+    for (Strip &s : strips) {
+        int next, end;
+        s.rows.peek(next, end);
+        if (end - next >= kMinSplitRows && workLeft(next, end) > most) {
+            victim = &s;
+            most = workLeft(next, end);
+        }
+    }
+    if (!victim) return nullptr;
+    auto half = [&](int next, int end) { return halfOfWork(b.workBefore, y0, next, end, kMinSplitRows); };
+    int from, to;
+    if (!victim->rows.split(half, from, to)) return nullptr;
+    // The faces active on row `from` from earlier buckets: those of the victim's first row still alive there, and
+    // those of the buckets in between.
+    std::vector<const PendingTriangle *> active;
+    for (const PendingTriangle *p : victim->active)
+        if (p->bounds.rowEnd > from) active.push_back(p);
+    for (size_t r = size_t(victim->y0 - y0); r < size_t(from - y0); ++r)
+        for (uint32_t i = b.bucketStart[r]; i < b.bucketStart[r + 1]; ++i)
+            if (b.byRow[i]->bounds.rowEnd > from) active.push_back(b.byRow[i]);
+    strips.emplace_back(from, to, std::move(active));
+    return &strips.back();
 }
 
 } // namespace tetscan

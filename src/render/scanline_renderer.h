@@ -19,9 +19,7 @@
 #include "scene/integrator.h"
 
 #include <cstdint>
-#include <deque>
 #include <functional>
-#include <mutex>
 #include <vector>
 
 namespace tetscan {
@@ -94,13 +92,11 @@ class ScanlineRenderer {
     struct PendingTriangle;
     struct Buckets;
     struct Strip;
+    struct StripPool;
     struct RowScratch;
     // Renders the rows of one strip, starting from the active list of its first row.
     void renderStrip(const Buckets &buckets, Strip &strip, RowScratch &scratch, Image &image, int originX,
                      int originY) const;
-    // Splits off, as a new strip of `strips`, the back half of the strip with the most estimated work left;
-    // nullptr when none has enough rows left.
-    static Strip *stealStrip(const Buckets &buckets, std::deque<Strip> &strips, std::mutex &splitting);
     const Camera &camera_;
     const SegmentIntegrator &integrator_;
     bool cellData_;

@@ -20,11 +20,13 @@ inline bool crossingBefore(const Crossing &a, const Crossing &b) {
     return a.t < b.t || (a.t == b.t && a.faceId < b.faceId);
 }
 
-// Puts c into the sorted z[0 .. n), which becomes the sorted z[0 .. n]: O(1) when c belongs at the end.
-inline void insertSorted(Crossing *z, size_t n, Crossing c) {
+// Puts c into the sorted z[0 .. n), which becomes the sorted z[0 .. n]: O(1) when c belongs at the end. Returns
+// where c went (n - that is how many crossings it moved).
+inline size_t insertSorted(Crossing *z, size_t n, Crossing c) {
     size_t at = n;
     for (; at > 0 && crossingBefore(c, z[at - 1]); --at) z[at] = z[at - 1];
     z[at] = c;
+    return at;
 }
 
 // The crossings that start at one pixel come nearly in order (the renderer's x-buckets list them so), often many
@@ -40,11 +42,7 @@ constexpr size_t kInsertionMovesPerCrossing = 32;
 inline void sortCrossings(Crossing *z, size_t n) {
     size_t budget = kInsertionMovesPerCrossing * n;
     for (size_t a = 1; a < n; ++a) {
-        const Crossing c = z[a];
-        size_t at = a;
-        for (; at > 0 && crossingBefore(c, z[at - 1]); --at) z[at] = z[at - 1];
-        z[at] = c;
-        const size_t moved = a - at;
+        const size_t moved = a - insertSorted(z, a, z[a]);
         if (moved > budget) {
             std::sort(z, z + n, [](const Crossing &x, const Crossing &y) { return crossingBefore(x, y); });
             return;
