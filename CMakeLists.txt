@@ -15,6 +15,11 @@ option(TETSCAN_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 add_compile_options(-Wall -Wextra)
 if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo" OR CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O2)
+  # Functions and loops on fixed boundaries: without them an unrelated edit that shifts the hot loops moved the
+  # row loop by 2 to 4%, more than most changes measured (docs/performance.md, "Code layout"); with them by under 1%.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-falign-functions=64 -falign-loops=32)
+  endif()
 endif()
 if(TETSCAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
