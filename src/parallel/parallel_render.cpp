@@ -103,12 +103,16 @@ double keepVisible(const TriangleSetup &setup, int width, int height, std::vecto
         std::vector<FaceBoxes> own;
         std::vector<FaceBoxes> &out = w == 0 ? boxes : own;
         const size_t begin = rangeBegin(w), end = rangeBegin(w + 1);
+        // Room for every face of the range at once: grown face by face, the list was copied into fresh pages at
+        // every doubling, which cost about as much as the boxes themselves on two threads.
+        out.reserve(out.size() + (end - begin));
         size_t keep = begin;
         VertexProjectionCache cache(setup);
         for (size_t k = begin; k < end; ++k) {
             FaceBoxes b;
             if (!screenBoxes(setup, tris[k], width, height, b, &cache)) continue;
-            tris[keep++] = tris[k];
+            if (keep != k) tris[keep] = tris[k]; // (most faces are kept where they are)
+            ++keep;
             out.push_back(b);
         }
         kept[size_t(w)] = keep - begin;
