@@ -19,6 +19,8 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <thread>
 #include <unistd.h>
 
 namespace tetscan {
@@ -176,6 +178,11 @@ int runRender(const RenderOptions &o) {
     frame.terminationTransmittance = o.termination;
     frame.threads = o.threads;
 
+    // Rank 0 writes the image: once the scene is read, the image module is loaded meanwhile if the node's ranks
+    // leave a core idle (every rank counts them, which is collective; docs/performance.md, "Start-up").
+    const int onNode = world.ranksOnThisNode();
+    const bool spareCore = long(onNode) * threadsPerRank(o.threads, onNode) < long(std::thread::hardware_concurrency());
+    std::optional<ImageModulePreload> preload;
     std::vector<RenderTriangle> triangles;
     FrameFacts facts;
     double readSeconds = 0;
@@ -183,6 +190,7 @@ int runRender(const RenderOptions &o) {
         if (!root) return;
         // Scoped: the mesh is released before the faces are distributed (paper section 3, step 1).
         LoadedScene loaded = loadScene(o.scene);
+        if (spareCore) preload.emplace();
         readSeconds = loaded.readSeconds;
         const Scene &scene = loaded.scene;
         makeIntegrator(o.integrator, *scene.tf); // an unknown name fails before any work

@@ -44,6 +44,17 @@ std::string temporaryNameFor(const std::string &path) {
 
 } // namespace
 
+ImageModulePreload::ImageModulePreload()
+    : loader_([] {
+          try {
+              imageCodec();
+          } catch (...) {
+              // Reported by the first image call, which loads it again (and fails the same way).
+          }
+      }) {}
+
+ImageModulePreload::~ImageModulePreload() { loader_.join(); }
+
 ImageFormat imageFormatFromPath(const std::string &path) {
     const std::string ext = lowerExtension(path);
     if (ext == ".exr") return ImageFormat::Exr;

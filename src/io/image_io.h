@@ -9,6 +9,7 @@
 
 #include <array>
 #include <string>
+#include <thread>
 
 namespace tetscan {
 
@@ -23,5 +24,22 @@ void writeImage(const Image &image, const std::string &path, std::array<double, 
 // Reads EXR or PNG as RGBA float. A PNG is read as stored (8-bit over its background, alpha 1 if it
 // has none). Throws InputError if the file is missing or unreadable.
 Image readImage(const std::string &path, int *channelsInFile = nullptr);
+
+// Loads the image module (image_codec.h) on a thread of its own while the caller does other work, for a caller
+// that will read or write an image later and leaves a core idle meanwhile: the load (about 0.3 s, most of a
+// render's write phase; docs/performance.md, "Start-up") then runs on that core. The first image call waits for
+// it if it is not done; a module that cannot be loaded is reported there, with the same message and exit code as
+// without the preload. Joined on destruction. Worth it only with a spare core: the loader holds the dynamic
+// linker's lock, so a thread started meanwhile waits for the load to finish.
+class ImageModulePreload {
+  public:
+    ImageModulePreload();
+    ~ImageModulePreload();
+    ImageModulePreload(const ImageModulePreload &) = delete;
+    ImageModulePreload &operator=(const ImageModulePreload &) = delete;
+
+  private:
+    std::thread loader_;
+};
 
 } // namespace tetscan

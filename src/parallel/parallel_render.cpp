@@ -191,7 +191,8 @@ void tradeFaces(const Communicator &c, std::vector<std::vector<char>> sends, con
 
 } // namespace
 
-int threadsPerRank(int ranksOnNode) {
+int threadsPerRank(int requested, int ranksOnNode) {
+    if (requested > 0) return requested;
     const unsigned hardware = std::thread::hardware_concurrency();
     return std::max(1, int(hardware == 0 ? 1 : hardware) / std::max(1, ranksOnNode));
 }
@@ -297,7 +298,7 @@ ParallelResult renderParallel(const Communicator &comm, FrameDescription frame, 
     const TriangleSetup setup(*camera, frame.sceneRadius);
     // This rank's threads (the work estimate's boxes and the render): the node's cores shared by its ranks.
     const int onNode = comm.ranksOnThisNode();
-    const int rankThreads = frame.threads > 0 ? frame.threads : threadsPerRank(onNode);
+    const int rankThreads = threadsPerRank(frame.threads, onNode);
     const WorkCoefficients &k = frame.coefficients;
     lap(&PhaseSeconds::distribute);
 

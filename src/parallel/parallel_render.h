@@ -50,8 +50,9 @@ struct FrameDescription {
     // Threads per rank; 0: the node's hardware threads shared out among the ranks on the node.
     int threads = 0;
 };
-// The default threads of a rank: the node's hardware threads divided among its `ranksOnNode` ranks, at least 1.
-int threadsPerRank(int ranksOnNode);
+// The threads of a rank: `requested` if positive (FrameDescription::threads), else the node's hardware threads
+// divided among its `ranksOnNode` ranks, at least 1.
+int threadsPerRank(int requested, int ranksOnNode);
 
 std::vector<char> packFrame(const FrameDescription &frame);
 // Throws Error if the bytes are not a packed frame.
