@@ -178,10 +178,11 @@ int runRender(const RenderOptions &o) {
     frame.terminationTransmittance = o.termination;
     frame.threads = o.threads;
 
-    // Rank 0 writes the image: once the scene is read, the image module is loaded meanwhile if the node's ranks
-    // leave a core idle (every rank counts them, which is collective; docs/performance.md, "Start-up").
+    // Rank 0 writes the image: once the scene is read, the image module is loaded meanwhile if the rank renders on
+    // one thread and the node's ranks leave a core idle (every rank counts them, which is collective). Only with one
+    // thread: a thread started during the load waits for it (docs/performance.md, "Start-up").
     const int onNode = world.ranksOnThisNode();
-    const bool spareCore = long(onNode) * threadsPerRank(o.threads, onNode) < long(std::thread::hardware_concurrency());
+    const bool spareCore = threadsPerRank(o.threads, onNode) == 1 && onNode < long(std::thread::hardware_concurrency());
     std::optional<ImageModulePreload> preload;
     std::vector<RenderTriangle> triangles;
     FrameFacts facts;

@@ -29,8 +29,8 @@ Image readImage(const std::string &path, int *channelsInFile = nullptr);
 // that will read or write an image later and leaves a core idle meanwhile: the load (about 0.3 s, most of a
 // render's write phase; docs/performance.md, "Start-up") then runs on that core. The first image call waits for
 // it if it is not done; a module that cannot be loaded is reported there, with the same message and exit code as
-// without the preload. Joined on destruction. Worth it only with a spare core: the loader holds the dynamic
-// linker's lock, so a thread started meanwhile waits for the load to finish.
+// without the preload. Joined on destruction. Worth it only with a spare core and no thread started meanwhile:
+// the loader holds the dynamic linker's lock, and a thread started during the load waits for it to finish.
 class ImageModulePreload {
   public:
     ImageModulePreload();
