@@ -16,7 +16,8 @@ add_compile_options(-Wall -Wextra)
 if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo" OR CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O2)
   # Functions and loops on fixed boundaries: without them an unrelated edit that shifts the hot loops moved the
-  # row loop by 2 to 4%, more than most changes measured (docs/performance.md, "Code layout"); with them by under 1%.
+  # row loop by 2 to 4%, more than most changes measured; with them mostly by under 1% (docs/performance.md,
+  # "What the twelfth session measured", "Code layout").
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-falign-functions=64 -falign-loops=32)
   endif()
