@@ -17,13 +17,12 @@ reports, per stage and view, the difference in milliseconds.
 The images of the doubled builds are the base build's (a doubled stage changes no pixel); the tool checks it.
 """
 import argparse
-import json
 import sys
 
-from bench_ab import run  # tools/ is the script's folder, so it is on the import path
-
-# The views of tools/bench_render.py: (azimuth, elevation, zoom).
-VIEWS = {"front": (0, 0, 1), "oblique": (30, 20, 1.2), "side": (90, 10, 1)}
+# tools/ is the script's folder, so it is on the import path.
+from bench_ab import run
+from bench_output import emit_json, pyplot
+from bench_render import VIEWS  # the named views: (azimuth, elevation, zoom)
 
 
 def view_options(name):
@@ -81,15 +80,9 @@ def main():
                                    "share_of_base": (doubled - base_min) / base_min}
         result["views"][v] = out
     result["same_image"] = same
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.json:
-        with open(args.json, "w") as f:
-            f.write(text + "\n")
+    emit_json(result, args.json)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         fig, ax = plt.subplots(figsize=(8, 3.8))
         width = 0.8 / len(views)
         for k, v in enumerate(views):
