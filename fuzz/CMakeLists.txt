@@ -23,7 +23,9 @@ endforeach()
 # What each target links: the readers only need tetscan_mesh; the validator target also the CGAL validation
 # and the renderer's frame setup; the render target the production renderer and the oracle.
 set(TETSCAN_FUZZ_LIBS_validate tetscan_validation tetscan_render tetscan_scene)
-set(TETSCAN_FUZZ_LIBS_render tetscan_oracle tetscan_render tetscan_validation tetscan_scene)
+# The render check also traces exact rays with CGAL's rationals (fuzz_exact_ray.h).
+find_package(CGAL REQUIRED)
+set(TETSCAN_FUZZ_LIBS_render tetscan_oracle tetscan_render tetscan_validation tetscan_scene CGAL::CGAL)
 set(TETSCAN_FUZZ_LIBS_gunzip ZLIB::ZLIB)
 
 file(GLOB TETSCAN_FUZZER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzzer.cpp)

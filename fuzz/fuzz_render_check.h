@@ -9,6 +9,7 @@
 #pragma once
 
 #include "fuzz/fuzz_checks.h"
+#include "fuzz/fuzz_exact_ray.h"
 
 #include "mesh/mesh_generators.h"
 #include "oracle/oracle_integrator.h"
@@ -476,8 +477,9 @@ inline bool fuzzMatchesMixedPath(const Scene &scene, const std::vector<FuzzTrace
 
 // Renders the decoded scene with the production renderer and the oracle. Checks: no exception, every
 // value finite, alpha and premultiplied colours in [0, 1], no broken tet chain, and every channel of every
-// pixel within kFuzzOracleTolerance of the oracle's ray, or of one of its rays shifted by kTieShiftX pixel
-// (fuzzTieShifts): production promises the crossings of *some* slightly shifted ray where a ray is a tie
+// pixel within kFuzzOracleTolerance of the oracle's ray; where it is not, within that of the exact path of
+// its own ray (fuzzExactPath) unless that ray is a tie; at a tie, within that of one of the oracle's rays
+// shifted by kTieShiftX pixel (fuzzTieShifts): production promises the crossings of *some* slightly shifted ray where a ray is a tie
 // (exactly through an edge or in a face plane, where cell data jump; docs/design.md). A shift that small
 // moves the integral by far less than the tolerance except at such a jump; at a proven jump (the shifted
 // rays disagree) production must lie within the range of their values or match a mixed path of two of them
@@ -527,6 +529,19 @@ inline FuzzResult fuzzRender(std::string_view input) {
                 within = within && std::fabs(p - o) <= kFuzzOracleTolerance;
             }
             if (within) continue;
+            // Production's own ray, traced exactly (fuzz_exact_ray.h): unless it is a tie, its chords are
+            // unique and production's value must be their integral.
+            const FuzzExactPath exact = fuzzExactPath(scene, i, j);
+            if (!exact.tie) {
+                std::array<double, 4> p;
+                for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(i, j)[ch];
+                const double off = fuzzExactPathDifference(exact, p);
+                if (off <= kFuzzOracleTolerance) continue;
+                fuzzFail("render", "production differs from the exact path of its own ray (no tie) by " +
+                                       std::to_string(off) + " at pixel (" + std::to_string(i) + ", " +
+                                       std::to_string(j) + "); misordered rays " + std::to_string(stats.misordered) +
+                                       " (" + c.description + ")");
+            }
             // Shifted rays (fuzzTieShifts). Production must match one, or, where they differ among
             // themselves by more than the tolerance (the integral jumps within 1e-7 pixel: a proven tie), lie
             // within the range of their values. Production's exact ray is within that distance of the
