@@ -18,6 +18,7 @@ import argparse
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -105,6 +106,9 @@ def main():
     for view in args.views.split(","):
         if view not in VIEWS:
             sys.exit(f"instruction_counts.py: unknown view {view} (known: {', '.join(VIEWS)})")
+    for tool in ("valgrind", "callgrind_annotate"):
+        if not shutil.which(tool):
+            sys.exit(f"instruction_counts.py: {tool} not found (tools/setup installs valgrind)")
     with tempfile.TemporaryDirectory() as tmp:
         result = {"tool": "callgrind", "bench_frame": args.bench_frame, "mesh": args.mesh, "size": args.size,
                   "views": [profile_view(args.bench_frame, args.mesh, v, args.size, tmp)
