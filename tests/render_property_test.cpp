@@ -15,6 +15,7 @@
 // a sum of pieces. The bound is the one every image must meet against the exact integral anyway.
 #include "property_support.h"
 
+#include "fuzz/fuzz_exact_ray.h"
 #include "mesh/validation/mesh_repair.h"
 #include "oracle/oracle_renderer.h"
 #include "render/frame_setup.h"
@@ -22,6 +23,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -105,6 +107,31 @@ Image nearestShiftedOracle(const Frame &f, const Image &image) {
                         for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(px.rgba[c]);
                     }
                 }
+        }
+    return out;
+}
+
+// What `image` must be within the bound of, per pixel. Where the pixel's own ray is a tie (exactly through an edge
+// or in a face plane: fuzz/fuzz_exact_ray.h), the nearest of the oracle's shifted rays (nearestShiftedOracle), as
+// the renderer promises what a slightly shifted ray sees. Elsewhere the oracle's ray (`oracle`), and where the
+// image differs from that by more than the bound, the exact path of the pixel's ray: production's crossings are
+// that ray's, and the oracle's double clip can stray where a ray runs within rounding along a face
+// (docs/fuzzing.md, "The exact ray"). So no shifted ray accepts a pixel that its own ray decides.
+Image referenceFor(const Frame &f, const Image &image, const Image &oracle) {
+    Image out = oracle;
+    Image shifted;
+    for (int j = 0; j < image.height; ++j)
+        for (int i = 0; i < image.width; ++i) {
+            const FuzzExactPath exact = fuzzExactPath(f.scene, i, j);
+            if (exact.tie) {
+                if (shifted.rgba.empty()) shifted = nearestShiftedOracle(f, image);
+                for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = shifted.pixel(i, j)[c];
+                continue;
+            }
+            double e = 0;
+            for (int c = 0; c < 4; ++c) e = std::max(e, std::fabs(double(image.pixel(i, j)[c]) - double(oracle.pixel(i, j)[c])));
+            if (e <= kAccurateBound) continue;
+            for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(exact.rgba[size_t(c)]);
         }
     return out;
 }
@@ -200,9 +227,8 @@ TETSCAN_PROP(RenderProperty, MatchesTheOracleWithinTheBound, 40) {
     RC_ASSERT(stats.brokenChains == 0u);
     OracleOptions options;
     options.threads = 1;
-    // Aligned meshes put pixel centres exactly on boundary edges and planes: compared with shifted rays.
-    const Image oracle =
-        c.mesh.kind == test::MeshKind::Aligned ? nearestShiftedOracle(*f, image) : renderOracle(f->scene, options);
+    // Aligned meshes put pixel centres exactly on edges and face planes (ties): see referenceFor.
+    const Image oracle = referenceFor(*f, image, renderOracle(f->scene, options));
     const Difference d = difference(image, oracle);
     if (!(d.max <= kAccurateBound)) RC_FAIL("against the oracle: " + d.describe(image, oracle));
     RC_TAG(c.mesh.kind);
