@@ -4,8 +4,10 @@
 // the face's depth range, each scalar is the face's field at that depth, the baseline and AVX2 lanes give the
 // same bits, a crossing does not depend on which column its span starts at (SPEC section 5), and nothing is
 // written outside a span's entries but the documented padding.
+#include "fuzz/fuzz_render_check.h"
 #include "property_support.h"
 #include "render/span_crossings.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -22,10 +24,6 @@ namespace {
 
 using test::drawScreenCase;
 using test::drawTriangle;
-
-// span_crossings.cpp's trust limit on the weights' rounding (relative to their sum): the test counts the
-// crossings beyond it, which take the plane depth.
-constexpr double kWeightConditioning = 1e-9;
 
 // The unit roundoff of double, 2^-53.
 constexpr double kUnit = 0x1p-53;
@@ -67,19 +65,24 @@ RowCrossings crossingsOf(SpanIsa isa, const ScreenTriangle &st, int j, int heigh
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // How far a crossing may lie from the exact plane intersection: the weights are trusted while their rounding
-// stays below kWeightConditioning (1e-9, span_crossings.cpp) of their sum, which moves the depth by at most
+// stays below kWeightConditioning (1e-9, span_crossings.h) of their sum, which moves the depth by at most
 // that share of the face's depth range (twice, for the clamp of a weight within rounding of 0 and for the
 // double plane depth taken beyond it); plus the rounding of the depth itself, a few units in the last place.
 double depthTolerance(double lo, double hi) {
     const double scale = std::max(std::fabs(lo), std::fabs(hi));
     return 2e-9 * (hi - lo) + 16 * std::numeric_limits<double>::epsilon() * scale;
 }
+// And within kCrossingDepthAccuracy (|t| + 1) of it (span_crossings.h: a fifth of the tie window there), up to
+// the once-rounded exact plane depth's own half unit.
+bool withinTieAccuracy(double t, double plane) {
+    return std::fabs(t - plane) <= kCrossingDepthAccuracy * (std::fabs(t) + 1) + kUnit * std::fabs(plane);
+}
 
 // Checks every covered column of row j of `st`: the crossing against the plane and the field, both ISAs the
 // same bits, padding only where documented, the crossings beyond the weights' trust by the plane-depth rule.
 // Returns how many crossings had untrusted weights; adds those whose double plane depth was taken to
 // `planeInDouble`.
-int checkRow(const ScreenTriangle &st, const Camera &camera, int j, int &planeInDouble) {
+int checkRow(const ScreenTriangle &st, const Camera &camera, int j, int &planeInDouble, int *depthAccuracyOnly = nullptr) {
     int first = 0, last = -1;
     if (!st.rowSpan(j, 0, camera.width(), first, last)) return 0;
     const RowCrossings base = crossingsOf(SpanIsa::kBaseline, st, j, camera.height(), camera.width(), first, last);
@@ -106,7 +109,8 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j, int &planeIn
         const double rounding = 6 * kUnit * std::max(std::fabs(lo), std::fabs(hi));
         RC_ASSERT(t >= lo - rounding && t <= hi + rounding);
         const double plane = st.rays->planeDepth(st.source->p[0], st.source->p[1], st.source->p[2], px, py);
-        if (std::isfinite(plane) && plane >= lo && plane <= hi && !(std::fabs(t - plane) <= depthTolerance(lo, hi)))
+        if (std::isfinite(plane) && plane >= lo && plane <= hi &&
+            !(std::fabs(t - plane) <= depthTolerance(lo, hi) && withinTieAccuracy(t, plane)))
             RC_FAIL("column " + std::to_string(i) + " row " + std::to_string(j) + ": depth " + std::to_string(t) +
                     ", plane " + std::to_string(plane) + ", range [" + std::to_string(lo) + ", " +
                     std::to_string(hi) + "]");
@@ -115,21 +119,31 @@ int checkRow(const ScreenTriangle &st, const Camera &camera, int j, int &planeIn
         const double scale = std::fabs(st.sBase.c) + std::fabs(st.sBase.cu) + std::fabs(st.sBase.cv) +
                              std::fabs(t) * (std::fabs(st.sPerT.c) + std::fabs(st.sPerT.cu) + std::fabs(st.sPerT.cv));
         RC_ASSERT(std::fabs(s - field) <= 1e-13 * scale);
-        double sum = 0, bound = 0;
+        double sum = 0, bound = 0, weighted = 0;
         for (int k = 0; k < 3; ++k) {
             const EdgeFunction &e = st.edge[k];
-            sum += std::max((e.a + e.c * py) + e.b * px, 0.0);
+            const double w = std::max((e.a + e.c * py) + e.b * px, 0.0);
+            sum += w;
+            weighted += w * st.depth[k];
             bound += e.boundA + e.boundB * px + e.boundC * py;
         }
-        if (!(sum * kWeightConditioning > bound)) {
+        // The weights' depth error (span_crossings.cpp, weightDepth): bound * range / sum plus 8 units of the
+        // largest vertex depth for the mean's rounding, against the tie accuracy at that depth (multiplied by sum,
+        // as there).
+        const double fromWeights = weighted / sum, meanRounding = 8 * kUnit * std::max(std::fabs(lo), std::fabs(hi));
+        const bool conditioned = sum * kWeightConditioning > bound;
+        if (!conditioned ||
+            !(bound * (hi - lo) + sum * meanRounding <= sum * (kCrossingDepthAccuracy * (std::fabs(fromWeights) + 1)))) {
             ++untrusted;
+            if (conditioned && depthAccuracyOnly) ++*depthAccuracyOnly;
             // Beyond the weights' trust the depth is the documented rule, one column at a time, bit for bit:
             // the double plane depth where its bound is within kWeightConditioning of the depth range, else
             // the exact one, clamped to the range.
             const Vec3 *p = st.source->p;
             double planeBound = INFINITY;
             double rule = st.rays->planeDepthInDouble(p[0], p[1], p[2], px, py, planeBound);
-            const bool inDouble = planeBound <= kWeightConditioning * (hi - lo);
+            const bool inDouble = planeBound <= kWeightConditioning * (hi - lo) &&
+                                  planeBound <= kCrossingDepthAccuracy * (std::fabs(rule) + 1);
             if (!inDouble) rule = plane;
             rule = rule >= lo ? (rule <= hi ? rule : hi) : lo;
             RC_ASSERT(sameBits(t, rule));
@@ -179,6 +193,7 @@ TETSCAN_PROP(SpanCrossings, DoNotDependOnWhereTheSpanStarts, 400) {
 // What checkFace counts over the faces of a test.
 struct FaceChecks {
     int faces = 0, untrusted = 0, planeInDouble = 0;
+    int depthAccuracyOnly = 0; // untrusted only by the depth accuracy (their weights' own rounding test passed)
 };
 
 // The face with vertices p (scalars 0, 1, 2, between tet 0 and the outside, face id `id`), checked on every row
@@ -196,7 +211,7 @@ void checkFace(const Vec3 (&p)[3], uint32_t id, const TriangleSetup &setup, cons
     if (!setup.setup(tri, st)) return;
     ++counts.faces;
     for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, camera.height()); ++j)
-        counts.untrusted += checkRow(st, camera, j, counts.planeInDouble);
+        counts.untrusted += checkRow(st, camera, j, counts.planeInDouble, &counts.depthAccuracyOnly);
 }
 
 // Faces whose plane nearly contains the pixel rays (an orthographic camera, a face tilted by 2^-k from the
@@ -231,6 +246,69 @@ TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
     }
     RC_ASSERT(counts.faces > 100);
     if (counts.untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
+}
+
+// The render fuzzer's broken chain (docs/fuzzing.md; fuzz/regressions/render/orthographic-eye-plane-inside-edge-on-
+// face-crossing-off-by-three-tie-windows-broken-chain): face 16 of that scene, 670 units deep and seen nearly edge-on,
+// crosses pixel (2, 6)'s ray at t = 0.018, just in front of the orthographic eye plane. Its double plane depth was
+// within 1e-9 of the depth range of the exact one (its bound 6.2e-7) but 3e-9 off, three tie windows at that depth,
+// so it sorted behind the crossing 8.5e-11 in front of it. checkRow now holds every crossing of the face to
+// kCrossingDepthAccuracy (|t| + 1) of the exact plane depth. (Fails without the tie-accuracy condition.)
+TETSCAN_PROP(SpanCrossings, DeepEdgeOnFaceNearTheEyePlaneStaysWithinTheTieWindow, 1) {
+    const FuzzRenderCase c = decodeFuzzRenderCase(test::readFile(
+        std::string(TETSCAN_SOURCE_DIR) +
+        "/fuzz/regressions/render/orthographic-eye-plane-inside-edge-on-face-crossing-off-by-three-tie-windows-broken-chain"));
+    const Camera &camera = *c.scene.camera;
+    const FrameSetup frame = setUpFrame(c.scene);
+    const TriangleSetup setup(camera, frame.sceneRadius);
+    const auto face = std::find_if(frame.triangles.begin(), frame.triangles.end(),
+                                   [](const RenderTriangle &t) { return t.faceId == 16; });
+    RC_ASSERT(face != frame.triangles.end());
+    ScreenTriangle st;
+    RC_ASSERT(setup.setup(*face, st));
+    int first = 0, last = -1;
+    RC_ASSERT(st.rowSpan(6, 0, camera.width(), first, last) && first <= 2 && 2 <= last);
+    const double lo = std::min({st.depth[0], st.depth[1], st.depth[2]});
+    const double hi = std::max({st.depth[0], st.depth[1], st.depth[2]});
+    const double t = st.rays->planeDepth(face->p[0], face->p[1], face->p[2], 2.5, 6.5);
+    // The case: the range bound alone would allow hundreds of tie windows at this depth.
+    RC_ASSERT(kWeightConditioning * (hi - lo) > 100 * kCrossingDepthAccuracy * (t + 1));
+    int planeInDouble = 0;
+    for (int j = std::max(st.rowBegin, 0); j < std::min(st.rowEnd, camera.height()); ++j)
+        checkRow(st, camera, j, planeInDouble);
+}
+
+// Deep faces (depths from -640 to 30), seen at an angle of 2^-6 to 2^-30 from edge-on just in front of the
+// orthographic eye plane: their weights pass their own rounding test (kWeightConditioning), but 1e-9 of a depth range
+// of hundreds of units exceeds the tie accuracy at the small depths there, so the depth accuracy decides
+// (needsDepthAccuracyTest, span_crossings.h). checkRow holds them to the rule bit for bit; the test makes sure such
+// crossings occur. (Fails if no face is flagged: such crossings then keep the weights' depth, not the rule's.)
+TETSCAN_PROP(SpanCrossings, DeepFacesNearTheEyePlaneTestTheirDepthAccuracy, 1) {
+    ViewSpec view;
+    view.projection = Projection::Orthographic;
+    view.eye = {16, -16, 0};
+    view.target = {16, -16, -1};
+    view.up = {0, 1, 0};
+    view.orthoHeight = 32;
+    const Camera camera(view, 32, 32);
+    const TriangleSetup setup(camera, 700);
+    std::mt19937 random(20261222);
+    std::uniform_int_distribution<int> centre(2, 29);
+    std::uniform_real_distribution<double> depth(-640, 30);
+    auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; };
+    FaceChecks counts;
+    for (int n = 0; n < 2000; ++n) {
+        const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
+        const double tilt = std::ldexp(1.0, -int(6 + random() % 25));
+        Vec3 p[3];
+        p[0] = {x, -y, -depth(random)};
+        p[1] = {x2, -y2, -depth(random)};
+        const double a = 0.25 + 0.5 * (random() % 3);
+        p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), -depth(random)};
+        checkFace(p, uint32_t(n), setup, camera, counts);
+    }
+    RC_ASSERT(counts.faces > 100);
+    if (counts.depthAccuracyOnly == 0) RC_FAIL("no crossing untrusted by its depth accuracy alone: the test misses the case");
 }
 
 // The common case of untrusted weights on real meshes (4% of the crossings of an oblique view of Blunt Fin):

@@ -87,5 +87,38 @@ TEST(ZList, EqualDepthsAreOrderedByFaceId) {
     for (size_t k = 0; k < z.size(); ++k) EXPECT_EQ(z[k].faceId, ids[k]) << "position " << k;
 }
 
+// repairTies: crossings within kTieTolerance of each other are put in chain order. The tets on either side of
+// each crossing's face, by span: span k leaves tet from[k] for tet to[k] (-1 outside).
+struct TestSpan {
+    int32_t fromTet, toTet;
+};
+
+TEST(ZList, TieRepairPutsNearlySimultaneousCrossingsInChainOrder) {
+    // A ray out -> 0 -> 1 -> out, its middle crossings 1e-12 apart in the wrong order.
+    const TestSpan spans[] = {{-1, 0}, {0, 1}, {1, -1}};
+    std::vector<Crossing> z = {{1.0, 10, 0}, {2.0, 11, 2}, {2.0 + 1e-12, 12, 1}};
+    repairTies(z.data(), z.size(), spans, -1);
+    EXPECT_EQ(z[1].span, 1u);
+    EXPECT_EQ(z[2].span, 2u);
+    // Beyond the tolerance the sorted order stands, even against the chain.
+    std::vector<Crossing> apart = {{1.0, 10, 0}, {2.0, 11, 2}, {2.0 + 1e-6, 12, 1}};
+    repairTies(apart.data(), apart.size(), spans, -1);
+    EXPECT_EQ(apart[1].span, 2u);
+}
+
+// A group is a run of crossings each within the tolerance of the one before it: here the swapped pair (the
+// crossings into tet 2 and into tet 3) lies 0.5e-9 apart, but its second crossing is more than kTieTolerance
+// (t + 1) = 2e-9 past the group's first, at t = 1. A group measured from its first crossing would end between
+// them and leave the chain broken.
+TEST(ZList, TieGroupsChainSoThatASwappedPairIsNeverSplit) {
+    const TestSpan spans[] = {{-1, 1}, {1, 2}, {2, 3}, {3, -1}};
+    std::vector<Crossing> z = {{1.0, 20, 0}, {1.0 + 1.8e-9, 21, 2}, {1.0 + 2.3e-9, 22, 1}, {5.0, 23, 3}};
+    ASSERT_GT(z[2].t, z[0].t + kTieTolerance * (z[0].t + 1.0));
+    ASSERT_LE(z[2].t, z[1].t + kTieTolerance * (z[1].t + 1.0));
+    repairTies(z.data(), z.size(), spans, -1);
+    for (size_t k = 0; k + 1 < z.size(); ++k)
+        EXPECT_EQ(spans[z[k].span].toTet, spans[z[k + 1].span].fromTet) << "between positions " << k << " and " << k + 1;
+}
+
 } // namespace
 } // namespace tetscan

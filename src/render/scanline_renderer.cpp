@@ -76,47 +76,6 @@ constexpr size_t kSetupFacesPerThread = 4096;
 // Entries past a span's crossings that spanCrossings may write (it writes whole groups of four).
 constexpr int64_t kSpanLanePadding = 3;
 
-// Crossings closer than this in t (relative) are treated as simultaneous: far above the rounding error of
-// an interpolated depth (a few ulps) and far below any segment that can change a pixel (docs/design.md).
-constexpr double kTieTolerance = 1e-9;
-
-// Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties
-// (a ray through a shared edge or vertex) are then walked in the order a slightly shifted ray would see.
-// Only reorders inside tie groups; a consistent sorted list is left unchanged. `spans` gives each crossing's tets.
-void repairTies(Crossing *z, size_t m, const SpanInRow *spans) {
-    auto fromTet = [&](size_t k) { return spans[z[k].span].fromTet; };
-    auto toTet = [&](size_t k) { return spans[z[k].span].toTet; };
-    size_t k = 0;
-    while (k < m) {
-        size_t end = k + 1;
-        const double limit = z[k].t + kTieTolerance * (z[k].t + 1.0);
-        while (end < m && z[end].t <= limit) ++end;
-        if (end - k > 1) {
-            // Start of the group: continues from the tet before it, or is entered by no other group member.
-            int32_t cur = k > 0 ? toTet(k - 1) : kOutside;
-            bool known = k > 0;
-            for (size_t a = k; a < end; ++a) {
-                size_t pick = end;
-                for (size_t b = a; b < end && pick == end; ++b) {
-                    const int32_t from = fromTet(b);
-                    if (known) {
-                        if (from == cur) pick = b;
-                        continue;
-                    }
-                    bool entered = false;
-                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && toTet(c) == from;
-                    if (!entered) pick = b;
-                }
-                if (pick == end) break; // no continuation: leave the rest of the group sorted
-                std::rotate(z + a, z + pick, z + pick + 1);
-                cur = toTet(a);
-                known = true;
-            }
-        }
-        k = end;
-    }
-}
-
 // What walkRay reads besides the crossings: the row's spans and their topology, the row's fields at this pixel
 // (fieldAt[offset] is a span's crossing here), the pixel's u and ray length per unit of t, whether the eye is
 // inside the mesh, and whether the scalar is per cell.
@@ -139,7 +98,7 @@ struct RayWalk {
 // and the consistency check: a consistent crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) =
 // -h(start); walked in order, each crossing must leave the tet the next enters. The tie test: repairTies has a
 // group to reorder exactly when some crossing's successor lies within the tie tolerance of it (the same expression
-// as its group limit), so a pixel without one needs no separate scan. A function of its own, so that its inputs are
+// as its groups' links), so a pixel without one needs no separate scan. A function of its own, so that its inputs are
 // parameters (registers) rather than a closure's members, which the segment stores could alias.
 RayWalk walkRay(const Crossing *z, size_t m, const RayWalkInput &in, RaySegment *segments) {
     const SpanInRow *const span = in.span;
@@ -686,7 +645,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                                      cellData_};
             RayWalk walked = walkRay(z, m, input, segments);
             if (walked.tie) {
-                repairTies(z, m, span);
+                repairTies(z, m, span, kOutside);
                 walked = walkRay(z, m, input, segments);
             }
             const int32_t start = walked.start;

@@ -1,6 +1,7 @@
 #include "render/screen_triangle.h"
 
 #include "core/check.h"
+#include "render/span_crossings.h" // needsDepthAccuracyTest
 #include "render/vertex_projection_cache.h"
 
 #include <algorithm>
@@ -364,6 +365,7 @@ void TriangleSetup::completeSetup(const RenderTriangle &tri, ScreenTriangle &st)
     // The vertex depths as bounds() computes them, and edge[k] = rays_.edge(p[k + 1], p[k + 2]), sharing
     // the vertices' offsets from the eye.
     rays_.triangleEdges(tri.p, st.edge, st.depth);
+    st.checkDepthAccuracy = needsDepthAccuracyTest(st.depth);
     // Where the window bound is taken (rowSpan reads no centre beyond it).
     const double pxFar = st.colEnd - 0.5, pyFar = st.rowEnd - 0.5;
     for (int k = 0; k < 3; ++k) {

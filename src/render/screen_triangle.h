@@ -45,6 +45,9 @@ struct ScreenTriangle {
     // rounding (a face wholly in front), or by one pixel (a clipped face); coverage is exact inside, nothing
     // outside (what is cut off there lies nearer than the near plane, or behind the orthographic eye plane).
     int rowBegin = 0, rowEnd = 0, colBegin = 0, colEnd = 0;
+    // Whether the crossings' depth error must be tested column by column (span_crossings.h,
+    // needsDepthAccuracyTest: a face deep for its distance from the eye plane). In the struct's padding.
+    bool checkDepthAccuracy = false;
     double xMin = 0, xMax = 0, yMin = 0, yMax = 0; // that projection's extent (pixel coordinates)
     LinearForm fromSlope;   // ds/dt inside the tet the ray comes from (extrapolation to the eye)
     // The face's linear field along the pixel ray, scalar at depth t: s = sBase + t * sPerT. For a face seen

@@ -14,14 +14,6 @@ namespace tetscan {
 
 namespace {
 
-// Barycentric coordinates from weights in double are trusted while their rounding (the weights' bound over
-// their sum) stays below 1e-9: that moves a crossing by at most 1e-9 of its face's depth range, the relative
-// tie tolerance of the renderer (kTieTolerance, scanline_renderer.cpp). Ordinary faces sit near 1e-15; faces
-// whose plane nearly contains the ray exceed it, and small faces far from the eye (the weights' rounding grows
-// with the square of the distance over the face's area: 4% of the crossings of an oblique view of Blunt Fin,
-// whose boundary layer has thin cells).
-constexpr double kWeightConditioning = 1e-9;
-
 // Four doubles in one GCC vector (AVX2: one register; baseline x86-64: two SSE2 halves, the same IEEE
 // operations, so the same bits).
 typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
@@ -60,7 +52,10 @@ struct SpanForms {
 
 // The weights of four columns from px on: max(w, 0) as the scalar maxsd gives it (w > 0 ? w : 0, 0 for NaN and
 // -0 too); `untrusted` marks the lanes whose rounding (the bound over the weights' sum) exceeds
-// kWeightConditioning. Returns the depth from the weights as barycentric coordinates.
+// kWeightConditioning, or whose depth may be off by more than kCrossingDepthAccuracy (|t| + 1). Returns the depth
+// from the weights as barycentric coordinates. Its error: the weights within `bound` of the exact ones in all (a
+// clamp at 0 only brings a weight closer, the exact ones of a covered centre being >= 0) move the mean
+// sum w_k z_k / sum w_k by at most bound * range / sum, and the mean's own rounding is within meanRounding.
 [[gnu::always_inline]] inline Lanes weightDepth(const ScreenTriangle &st, const SpanForms &f, const Lanes &px,
                                                 LaneMask &untrusted) {
     const EdgeFunction *e = st.edge;
@@ -69,9 +64,15 @@ struct SpanForms {
     w0 = w0 > zero ? w0 : zero;
     w1 = w1 > zero ? w1 : zero;
     w2 = w2 > zero ? w2 : zero;
-    const Lanes sum = w0 + w1 + w2;
-    untrusted = ~(sum * kWeightConditioning > f.boundRow + f.boundPerX * px);
-    return (w0 * all(st.depth[0]) + w1 * all(st.depth[1]) + w2 * all(st.depth[2])) / sum;
+    const Lanes sum = w0 + w1 + w2, bound = f.boundRow + f.boundPerX * px;
+    const Lanes depth = (w0 * all(st.depth[0]) + w1 * all(st.depth[1]) + w2 * all(st.depth[2])) / sum;
+    untrusted = ~(sum * kWeightConditioning > bound);
+    if (__builtin_expect(st.checkDepthAccuracy, 0)) { // needsDepthAccuracyTest's bound, column by column
+        const DepthSpread d = depthSpread(st.depth);
+        untrusted |= ~(bound * all(d.hi - d.lo) + sum * all(d.meanRounding) <=
+                       sum * (all(kCrossingDepthAccuracy) * (LaneOps::abs(depth) + 1)));
+    }
+    return depth;
 }
 
 // Four consecutive doubles from p.
@@ -98,9 +99,9 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 }
 
 // The crossings of the span's columns whose weights were not trusted: the plane depth (plane_depth.h) in double
-// where its bound is within kWeightConditioning of the face's depth range (as the weights' would have to be),
-// else exact, clamped to that range (which also maps NaN to its near end), then the field at it. The trusted
-// columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
+// where its bound is within kWeightConditioning of the face's depth range (as the weights' would have to be) and
+// within kCrossingDepthAccuracy (|t| + 1), else exact, clamped to that range (which also maps NaN to its near end),
+// then the field at it. The trusted columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
 // eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
 // batched (SpanCrossingRow): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
 // from its memo (FacePlaneMemo), made on its first such span.
@@ -129,7 +130,8 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
         if (isZero(untrusted)) continue;
         Lanes bound, an, ad;
         Lanes depth = planeDepthAt<Lanes, LaneOps>(basis, plane, load(columns.planeU() + i), V, bound, an, ad);
-        const LaneMask inDouble = (an <= 0.5) & (ad <= 0.5) & (bound <= limit);
+        const LaneMask inDouble = (an <= 0.5) & (ad <= 0.5) & (bound <= limit) &
+                                  (bound <= all(kCrossingDepthAccuracy) * (LaneOps::abs(depth) + 1));
         const LaneMask exact = untrusted & ~inDouble;
         if (__builtin_expect(!isZero(exact), 0)) exactPlaneDepths(st, px, rowY, exact, depth);
         depth = depth >= loLanes ? (depth <= hiLanes ? depth : hiLanes) : loLanes;

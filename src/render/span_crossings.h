@@ -9,12 +9,50 @@
 
 #include "render/plane_depth.h"
 #include "render/screen_triangle.h"
+#include "render/z_list.h" // kTieTolerance
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace tetscan {
+
+// How far a crossing's depth may be from the exact intersection of its pixel's ray with the face's plane: a fifth
+// of the tie window at that depth (kTieTolerance, z_list.h), kCrossingDepthAccuracy * (|t| + 1). Two crossings then
+// come out in the wrong order only when their computed depths are within 2/5 of the window of each other, inside
+// one tie group (repairTies), where the chain decides their order. (Found by the render fuzzer: a face seen nearly edge-on, 670 units deep, whose
+// crossing at t = 0.018 near the orthographic eye plane was 3e-9 off, within 1e-9 of its depth range but three
+// times the tie window there, so it sorted behind a crossing 8.5e-11 in front of it and broke the chain.)
+constexpr double kCrossingDepthAccuracy = kTieTolerance / 5;
+
+// Barycentric coordinates from weights in double are trusted while their rounding (the weights' bound over their
+// sum) stays below this: that moves a crossing by at most this share of its face's depth range. Ordinary faces sit
+// near 1e-15; faces whose plane nearly contains the ray exceed it, and small faces far from the eye (the weights'
+// rounding grows with the square of the distance over the face's area: 4% of the crossings of an oblique view of
+// Blunt Fin, whose boundary layer has thin cells); their crossings take the plane depth instead.
+constexpr double kWeightConditioning = 1e-9;
+
+// Whether a face with these vertex depths needs its crossings' depth error tested against kCrossingDepthAccuracy
+// column by column (ScreenTriangle::checkDepthAccuracy, set by TriangleSetup::completeSetup). Trusted weights put
+// a depth within kWeightConditioning (hi - lo) + meanRounding of the exact one (meanRounding: 8 units of the
+// largest |depth|, the weighted mean's own rounding), and such a depth lies in [lo, hi] up to that rounding, so
+// |t| + 1 is at least nearest + 1, nearest the smallest |t| there less the rounding. Where that already meets the
+// accuracy (with a margin for this test's own rounding) no column needs the test: faces small against their
+// distance from the eye plane, all of Blunt Fin's. Deep faces close to the eye plane do.
+struct DepthSpread {
+    double lo, hi, meanRounding;
+};
+inline DepthSpread depthSpread(const double (&depth)[3]) {
+    const double lo = std::min({depth[0], depth[1], depth[2]}), hi = std::max({depth[0], depth[1], depth[2]});
+    return {lo, hi, 8 * 0x1p-53 * std::max(std::fabs(lo), std::fabs(hi))};
+}
+inline bool needsDepthAccuracyTest(const double (&depth)[3]) {
+    const auto [lo, hi, meanRounding] = depthSpread(depth);
+    const double nearest = std::max((lo > 0 ? lo : hi < 0 ? -hi : 0.0) - meanRounding, 0.0);
+    return !(kWeightConditioning * (hi - lo) + meanRounding <= 0.999 * kCrossingDepthAccuracy * (nearest + 1));
+}
 
 // Which instruction set computes the lanes: both give the same bits (the tests compare them).
 enum class SpanIsa { kBaseline, kAvx2 };

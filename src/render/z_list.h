@@ -16,6 +16,11 @@ struct Crossing {
     uint32_t span;
 };
 
+// Crossings of one pixel closer than kTieTolerance * (t + 1) in t are treated as simultaneous (repairTies below):
+// far above the rounding of a well-conditioned crossing (a few ulps; every crossing is within a fifth of it,
+// span_crossings.h) and far below any segment that can change a pixel (docs/design.md).
+constexpr double kTieTolerance = 1e-9;
+
 inline bool crossingBefore(const Crossing &a, const Crossing &b) {
     return a.t < b.t || (a.t == b.t && a.faceId < b.faceId);
 }
@@ -48,6 +53,47 @@ inline void sortCrossings(Crossing *z, size_t n) {
             return;
         }
         budget -= moved;
+    }
+}
+
+// Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties (a ray
+// through a shared edge or vertex) are then walked in the order a slightly shifted ray would see, and crossings
+// within their depth error of each other in chain order. A group is a run of crossings each within kTieTolerance
+// of the one before it, so two crossings that rounding may have swapped are in one group wherever it starts
+// (a group measured from its first crossing could end between them). Only reorders inside groups; a list that
+// continues its chain is left unchanged. `spans[z[k].span]` gives crossing k's fromTet and toTet; `outside` is
+// the tet id of the outside (the ray starts there unless the list's first crossing says otherwise).
+template <class Span>
+[[gnu::noinline]] void repairTies(Crossing *z, size_t m, const Span *spans, int32_t outside) { // rare: kept out of the pixel loop
+    auto fromTet = [&](size_t k) { return spans[z[k].span].fromTet; };
+    auto toTet = [&](size_t k) { return spans[z[k].span].toTet; };
+    size_t k = 0;
+    while (k < m) {
+        size_t end = k + 1;
+        while (end < m && z[end].t <= z[end - 1].t + kTieTolerance * (z[end - 1].t + 1.0)) ++end;
+        if (end - k > 1) {
+            // Start of the group: continues from the tet before it, or is entered by no other group member.
+            int32_t cur = k > 0 ? toTet(k - 1) : outside;
+            bool known = k > 0;
+            for (size_t a = k; a < end; ++a) {
+                size_t pick = end;
+                for (size_t b = a; b < end && pick == end; ++b) {
+                    const int32_t from = fromTet(b);
+                    if (known) {
+                        if (from == cur) pick = b;
+                        continue;
+                    }
+                    bool entered = false;
+                    for (size_t c = k; c < end && !entered; ++c) entered = c != b && toTet(c) == from;
+                    if (!entered) pick = b;
+                }
+                if (pick == end) break; // no continuation: leave the rest of the group sorted
+                std::rotate(z + a, z + pick, z + pick + 1);
+                cur = toTet(a);
+                known = true;
+            }
+        }
+        k = end;
     }
 }
 
