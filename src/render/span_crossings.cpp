@@ -56,6 +56,10 @@ struct SpanForms {
 // from the weights as barycentric coordinates. Its error: the weights within `bound` of the exact ones in all (a
 // clamp at 0 only brings a weight closer, the exact ones of a covered centre being >= 0) move the mean
 // sum w_k z_k / sum w_k by at most bound * range / sum, and the mean's own rounding is within meanRounding.
+// kTestDepth: the face is flagged (ScreenTriangle::checkDepthAccuracy; none on Blunt Fin), and the depth error is
+// tested column by column (needsDepthAccuracyTest's bound, span_crossings.h). The callers choose the instance once
+// per span, so that the common loop carries neither the test nor a branch for it.
+template <bool kTestDepth>
 [[gnu::always_inline]] inline Lanes weightDepth(const ScreenTriangle &st, const SpanForms &f, const Lanes &px,
                                                 LaneMask &untrusted) {
     const EdgeFunction *e = st.edge;
@@ -67,7 +71,7 @@ struct SpanForms {
     const Lanes sum = w0 + w1 + w2, bound = f.boundRow + f.boundPerX * px;
     const Lanes depth = (w0 * all(st.depth[0]) + w1 * all(st.depth[1]) + w2 * all(st.depth[2])) / sum;
     untrusted = ~(sum * kWeightConditioning > bound);
-    if (__builtin_expect(st.checkDepthAccuracy, 0)) { // needsDepthAccuracyTest's bound, column by column
+    if constexpr (kTestDepth) {
         const DepthSpread d = depthSpread(st.depth);
         untrusted |= ~(bound * all(d.hi - d.lo) + sum * all(d.meanRounding) <=
                        sum * (all(kCrossingDepthAccuracy) * (LaneOps::abs(depth) + 1)));
@@ -105,6 +109,7 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
 // batched (SpanCrossingRow): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
 // from its memo (FacePlaneMemo), made on its first such span.
+template <bool kTestDepth>
 [[gnu::always_inline]] inline void redoBody(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                             double *tOut, double *sOut) {
     const ScreenTriangle &st = *job.triangle;
@@ -125,7 +130,7 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
         const Lanes column = all(double(i)) + step;
         const Lanes px = column + 0.5;
         LaneMask untrusted;
-        weightDepth(st, f, px, untrusted);
+        weightDepth<kTestDepth>(st, f, px, untrusted);
         untrusted &= column <= double(job.last);
         if (isZero(untrusted)) continue;
         Lanes bound, an, ad;
@@ -162,7 +167,9 @@ constexpr size_t kRedoPrefetchAhead = 6;
     for (size_t k = 0; k < n && k < kRedoPrefetchAhead; ++k) prefetchRedo(jobs[which[k]]);
     for (size_t k = 0; k < n; ++k) {
         if (k + kRedoPrefetchAhead < n) prefetchRedo(jobs[which[k + kRedoPrefetchAhead]]);
-        redoBody(jobs[which[k]], py, v, columns, t, s);
+        const SpanJob &job = jobs[which[k]];
+        if (__builtin_expect(job.triangle->checkDepthAccuracy, 0)) redoBody<true>(job, py, v, columns, t, s);
+        else redoBody<false>(job, py, v, columns, t, s);
     }
 }
 void redoBaseline(const SpanJob *jobs, const uint32_t *which, size_t n, double py, double v,
@@ -183,6 +190,7 @@ __attribute__((target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_
 // then at the column), so a crossing's bits depend on its pixel alone. Writes whole groups of four (up to 3 entries
 // past the span).
 // Returns whether a column's weights were not trusted (the span then needs redoBody).
+template <bool kTestDepth>
 [[gnu::always_inline]] inline bool oneSpan(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                            double *tOut, double *sOut) {
     const ScreenTriangle &st = *job.triangle;
@@ -193,7 +201,7 @@ __attribute__((target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_
     for (int i = job.first; i <= job.last; i += 4, t += 4, s += 4) {
         const Lanes column = all(double(i)) + step; // exact
         LaneMask lanes;
-        const Lanes depth = weightDepth(st, f, column + 0.5, lanes);
+        const Lanes depth = weightDepth<kTestDepth>(st, f, column + 0.5, lanes);
         untrusted |= lanes & (column <= double(job.last));
         const Lanes field = fieldAt(st, f, load(columns.u() + i), depth);
         std::memcpy(t, &depth, sizeof depth);
@@ -203,12 +211,22 @@ __attribute__((target("avx2"))) void redoAvx2(const SpanJob *jobs, const uint32_
 }
 
 bool firstPassBaseline(const SpanJob &job, double py, double v, const SpanColumns &columns, double *t, double *s) {
-    return oneSpan(job, py, v, columns, t, s);
+    return oneSpan<false>(job, py, v, columns, t, s);
 }
 // AVX2 only ("fma" is not added: the bits must be the baseline's).
 __attribute__((target("avx2"))) bool firstPassAvx2(const SpanJob &job, double py, double v,
                                                    const SpanColumns &columns, double *t, double *s) {
-    return oneSpan(job, py, v, columns, t, s);
+    return oneSpan<false>(job, py, v, columns, t, s);
+}
+// The same for the faces whose depths are tested column by column (weightDepth). Kept apart, chosen by the caller:
+// with the choice inside, the first passes were no longer leaf functions, and their larger frames cost every span
+// about 20 instructions more.
+bool testedPassBaseline(const SpanJob &job, double py, double v, const SpanColumns &columns, double *t, double *s) {
+    return oneSpan<true>(job, py, v, columns, t, s);
+}
+__attribute__((target("avx2"))) bool testedPassAvx2(const SpanJob &job, double py, double v,
+                                                    const SpanColumns &columns, double *t, double *s) {
+    return oneSpan<true>(job, py, v, columns, t, s);
 }
 
 } // namespace
@@ -230,8 +248,14 @@ SpanColumns::SpanColumns(int width) {
 }
 
 void SpanCrossingRow::add(const SpanJob *jobs, uint32_t k, double *t, double *s) {
-    const bool untrusted = isa_ == SpanIsa::kAvx2 ? firstPassAvx2(jobs[k], py_, v_, columns_, t, s)
-                                                  : firstPassBaseline(jobs[k], py_, v_, columns_, t, s);
+    const SpanJob &job = jobs[k];
+    bool untrusted;
+    if (__builtin_expect(job.triangle->checkDepthAccuracy, 0))
+        untrusted = isa_ == SpanIsa::kAvx2 ? testedPassAvx2(job, py_, v_, columns_, t, s)
+                                           : testedPassBaseline(job, py_, v_, columns_, t, s);
+    else
+        untrusted = isa_ == SpanIsa::kAvx2 ? firstPassAvx2(job, py_, v_, columns_, t, s)
+                                           : firstPassBaseline(job, py_, v_, columns_, t, s);
     if (!untrusted) return;
     pending_[pendingCount_++] = k;
     if (pendingCount_ == kRedoBatch) finish(jobs, t, s);

@@ -64,7 +64,7 @@ inline void sortCrossings(Crossing *z, size_t n) {
 // continues its chain is left unchanged. `spans[z[k].span]` gives crossing k's fromTet and toTet; `outside` is
 // the tet id of the outside (the ray starts there unless the list's first crossing says otherwise).
 template <class Span>
-[[gnu::noinline]] void repairTies(Crossing *z, size_t m, const Span *spans, int32_t outside) { // rare: kept out of the pixel loop
+void repairTies(Crossing *z, size_t m, const Span *spans, int32_t outside) {
     auto fromTet = [&](size_t k) { return spans[z[k].span].fromTet; };
     auto toTet = [&](size_t k) { return spans[z[k].span].toTet; };
     size_t k = 0;
