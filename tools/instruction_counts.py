@@ -8,7 +8,8 @@ same number on every run of the same build and input. This runs one frame of eac
 they call) and divides by the frame's fragments; "other row loop" is the rest of `renderStrip` (activation, the
 x-buckets, the kept-crossing pass and the sort of new crossings, inlined there). Valgrind's CPU has no AVX-512, so
 the AVX2 instances of the block kernel and of the span crossings run: the counts are those of an AVX2 machine.
-Fewer instructions is not always less time (a cache miss costs more than a hundred), so read them next to
+Valgrind 3.19 does not decode every AVX encoding GCC emits; a build with one on its path stops with a message
+naming the instruction and the function. Fewer instructions is not always less time (a cache miss costs more than a hundred), so read them next to
 tools/bench_ab.py's times; on this machine the row loop runs at about three instructions per cycle.
 
     tools/instruction_counts.py build/tools/bench_frame ../shared/data/bluntfin/bluntfin_tets.vtk \\
@@ -62,7 +63,16 @@ def profile_view(binary, mesh, view, size, tmp):
     profile = os.path.join(tmp, f"callgrind-{view}.out")
     cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}", binary, mesh, "--size", size,
            "--azimuth", str(azimuth), "--elevation", str(elevation), "--zoom", str(zoom), "--frames", "1"]
-    run = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    run = subprocess.run(cmd, capture_output=True, text=True)
+    if run.returncode != 0:
+        if "unhandled instruction bytes" in run.stderr:
+            # Valgrind 3.19 (Debian 12) does not decode every AVX encoding GCC emits, e.g. vmovq xmm, xmm in its
+            # 0xD6 form; such code cannot be counted until it is compiled otherwise.
+            line = next(l for l in run.stderr.splitlines() if "unhandled instruction bytes" in l)
+            where = [l for l in run.stderr.splitlines() if " at 0x" in l][:1]
+            sys.exit(f"instruction_counts.py: valgrind cannot decode an instruction of {binary} ({line.strip()}; "
+                     f"{where[0].strip() if where else 'address unknown'})")
+        sys.exit(f"instruction_counts.py: valgrind {binary} failed ({run.returncode}):\n{run.stderr[-2000:]}")
     frame = json.loads(run.stdout)
     counts = inclusive_counts(profile)
     fragments = frame["fragments"]
