@@ -22,9 +22,10 @@ namespace tetscan {
 // How far a crossing's depth may be from the exact intersection of its pixel's ray with the face's plane: a fifth
 // of the tie window at that depth (kTieTolerance, z_list.h), kCrossingDepthAccuracy * (|t| + 1). Two crossings then
 // come out in the wrong order only when their computed depths are within 2/5 of the window of each other, inside
-// one tie group (repairTies), where the chain decides their order. (Found by the render fuzzer: a face seen nearly edge-on, 670 units deep, whose
-// crossing at t = 0.018 near the orthographic eye plane was 3e-9 off, within 1e-9 of its depth range but three
-// times the tie window there, so it sorted behind a crossing 8.5e-11 in front of it and broke the chain.)
+// one tie group (repairTies), where the chain decides their order. (Found by the render fuzzer: a face seen nearly
+// edge-on, 670 units deep, whose crossing at t = 0.018 near the orthographic eye plane was 3e-9 off, within 1e-9
+// of its depth range but three times the tie window there, so it sorted behind a crossing 8.5e-11 in front of it
+// and broke the chain.)
 constexpr double kCrossingDepthAccuracy = kTieTolerance / 5;
 
 // Barycentric coordinates from weights in double are trusted while their rounding (the weights' bound over their
@@ -41,6 +42,9 @@ constexpr double kWeightConditioning = 1e-9;
 // |t| + 1 is at least nearest + 1, nearest the smallest |t| there less the rounding. Where that already meets the
 // accuracy (with a margin for this test's own rounding) no column needs the test: faces small against their
 // distance from the eye plane, all of Blunt Fin's. Deep faces close to the eye plane do.
+inline bool needsDepthAccuracyTest(const double (&depth)[3]);
+
+// A face's depth range [lo, hi] and the rounding of a weighted mean of its vertex depths (8 units of the largest).
 struct DepthSpread {
     double lo, hi, meanRounding;
 };
