@@ -49,8 +49,8 @@ inline QVec cross(const QVec &a, const QVec &b) {
 
 } // namespace fuzz_exact
 
-// The exact path of pixel (i, j) of the scene's camera through the scene's mesh (tets positively oriented,
-// as after repairForRendering), integrated with the oracle's integrator; at a tie only the flag is set. Fails
+// The exact path of pixel (i, j) of the scene's camera through the scene's mesh (tets of either orientation),
+// integrated with the oracle's integrator; at a tie only the flag is set. Fails
 // the check (fuzzFail) if two chords of a ray that is no tie overlap, which tets that tile space cannot give.
 inline FuzzExactPath fuzzExactPath(const Scene &scene, int i, int j) {
     using namespace fuzz_exact;
