@@ -1,6 +1,6 @@
 // The render check's exact ray (fuzz/fuzz_exact_ray.h, docs/fuzzing.md "The exact ray"): chords traced in
-// rational arithmetic, ties flagged, and on the finding that needed it, production equal to the exact path
-// where the oracle's double clip is not.
+// rational arithmetic, ties flagged and perturbed as production perturbs them, and on the findings that needed
+// it, production equal to the exact path where the oracle's double clip, or its shifted rays, are not.
 #include "fuzz/fuzz_exact_ray.h"
 #include "fuzz/fuzz_render_check.h"
 #include "test_support.h"
@@ -85,16 +85,54 @@ TEST(FuzzExactRay, ProductionIsTheExactPathWhereTheOraclesDoubleClipIsNot) {
     const FuzzExactPath exact = fuzzExactPath(scene, 3, 3);
     ASSERT_FALSE(exact.tie);
     const OracleRenderer oracle(scene.mesh, scene.scalar, *scene.tf, *scene.camera);
-    const FuzzTracedRay traced = fuzzTraceRay(oracle, *scene.camera, 3.5, 3.5);
+    const OraclePixel traced = oracle.traceRay(scene.camera->rayAt(3.5, 3.5));
     ASSERT_GE(exact.chords.size(), 2u);
-    ASSERT_FALSE(traced.chords.empty());
+    ASSERT_FALSE(traced.segments.empty());
     // Both enter the same tet at the same depth; the exact path leaves it well before the oracle's does.
-    EXPECT_EQ(exact.chords[0].tet, traced.chords[0].tet);
-    EXPECT_NEAR(exact.chords[0].tEnter, traced.chords[0].tEnter, 1e-9 * traced.chords[0].tEnter);
-    EXPECT_LT(exact.chords[0].tExit, traced.chords[0].tExit - 1);
+    EXPECT_EQ(exact.chords[0].tet, traced.segments[0].tet);
+    EXPECT_NEAR(exact.chords[0].tEnter, traced.segments[0].tEnter, 1e-9 * traced.segments[0].tEnter);
+    EXPECT_LT(exact.chords[0].tExit, traced.segments[0].tExit - 1);
     EXPECT_LE(fuzzExactPathDifference(exact, p), 1e-6);
-    EXPECT_GT(fuzzExactPathDifference(exact, traced.rgba), 1e-3);
+    EXPECT_GT(fuzzExactPathDifference(exact, {traced.rgba[0], traced.rgba[1], traced.rgba[2], traced.rgba[3]}), 1e-3);
     // And the check refuses production moved off the exact path by more than the tolerance in any channel.
+    for (int ch = 0; ch < 4; ++ch)
+        for (double delta : {2 * kFuzzOracleTolerance, -2 * kFuzzOracleTolerance}) {
+            std::array<double, 4> q = p;
+            q[size_t(ch)] += delta;
+            EXPECT_GT(fuzzExactPathDifference(exact, q), kFuzzOracleTolerance) << ch << " " << delta;
+        }
+}
+
+// The finding of 22 December 2026 that made the exact path perturb ties (docs/fuzzing.md): an unjittered 3x3x3
+// six-split grid with cell data seen in perspective along its main diagonal, where pixel (2, 2)'s ray runs exactly
+// through grid edges. The oracle's rays shifted by (+-1e-7, +-1e-10) pixel all miss production's value by 0.0058
+// or more; the exact path, perturbed as production perturbs a tie (the point moved by (e, e^2)), is production's
+// value; and moved by twice the tolerance in any channel, production would not match it.
+TEST(FuzzExactRay, ATieIsDecidedByProductionsPerturbation) {
+    const FuzzRenderCase c = decodeFuzzRenderCase(test::readFile(
+        std::string(TETSCAN_SOURCE_DIR) + "/fuzz/regressions/render/perspective-main-diagonal-ray-through-grid-edges-cell-data-tie"));
+    const Scene &scene = c.scene;
+    const FrameSetup frame = setUpFrame(scene);
+    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
+    ScanlineRenderer renderer(*scene.camera, *integrator, c.cellField, frame.sceneRadius);
+    Image production(scene.camera->width(), scene.camera->height());
+    renderer.render(frame.triangles, {0, 0, production.width, production.height}, production);
+    std::array<double, 4> p;
+    for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(2, 2)[ch];
+
+    const FuzzExactPath exact = fuzzExactPath(scene, 2, 2);
+    ASSERT_TRUE(exact.tie);
+    EXPECT_LE(fuzzExactPathDifference(exact, p), 1e-6);
+    const OracleRenderer oracle(scene.mesh, scene.scalar, *scene.tf, *scene.camera);
+    double nearest = INFINITY;
+    for (double sx : {1.0, -1.0})
+        for (double sy : {1.0, -1.0}) {
+            const OraclePixel o = oracle.traceRay(scene.camera->rayAt(2.5 + sx * kTieShiftX, 2.5 + sy * kTieShiftY));
+            double d = 0;
+            for (int ch = 0; ch < 4; ++ch) d = std::max(d, std::fabs(double(float(o.rgba[ch])) - p[size_t(ch)]));
+            nearest = std::min(nearest, d);
+        }
+    EXPECT_GT(nearest, 1e-3);
     for (int ch = 0; ch < 4; ++ch)
         for (double delta : {2 * kFuzzOracleTolerance, -2 * kFuzzOracleTolerance}) {
             std::array<double, 4> q = p;

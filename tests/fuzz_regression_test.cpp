@@ -124,55 +124,6 @@ TEST(FuzzRegression, MinimisedCrashersStayFixed) {
     }
 }
 
-// The render check's mixed paths (fuzz/fuzz_render_check.h, docs/fuzzing.md "Ties") on the regression whose
-// production pixel (3, 0) is the path "tet 4, then tet 3 behind a nearly parallel face": accepted, while a
-// value 3e-4 off in any channel is not, and the crossing is only allowed in the ray's direction.
-TEST(FuzzRegression, RenderCheckMixedPathsAcceptOnlyRealisableRays) {
-    const std::string bytes =
-        test::readFile(fuzzDir("regressions") +
-                       "/render/orthographic-main-diagonal-ray-crossing-a-nearly-parallel-face-mid-chord-cell-data");
-    const FuzzRenderCase c = decodeFuzzRenderCase(bytes);
-    const Scene &scene = c.scene;
-    const FrameSetup frame = setUpFrame(scene);
-    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
-    ScanlineRenderer renderer(*scene.camera, *integrator, true, frame.sceneRadius);
-    Image production(scene.camera->width(), scene.camera->height());
-    renderer.render(frame.triangles, {0, 0, production.width, production.height}, production);
-    const OracleRenderer oracle(scene.mesh, scene.scalar, *scene.tf, *scene.camera);
-    std::vector<FuzzTracedRay> traced;
-    for (const auto &[dx, dy] : fuzzTieShifts())
-        traced.push_back(fuzzTraceRay(oracle, *scene.camera, 3.5 + dx, 0.5 + dy));
-    const std::vector<FuzzTracedRay> paths = fuzzDistinctPaths(traced);
-    // The unshifted ray crosses from one tet into the other; the shifted rays stay in one each.
-    ASSERT_EQ(paths.size(), 3u);
-    ASSERT_EQ(paths[1].chords.size(), 1u);
-    ASSERT_EQ(paths[2].chords.size(), 1u);
-    const Index first = paths[0].chords.front().tet, second = paths[0].chords.back().tet;
-    const FuzzTracedRay &pureFirst = paths[1].chords[0].tet == first ? paths[1] : paths[2];
-    const FuzzTracedRay &pureSecond = paths[1].chords[0].tet == first ? paths[2] : paths[1];
-    ASSERT_EQ(pureSecond.chords[0].tet, second);
-    // The face is crossable from the first tet into the second over the whole chord, not back.
-    const std::vector<FuzzSwitchWindow> forward = fuzzSwitchWindows(scene.mesh, pureFirst, pureSecond);
-    ASSERT_EQ(forward.size(), 1u);
-    EXPECT_EQ(forward[0].tBegin, std::max(pureFirst.chords[0].tEnter, pureSecond.chords[0].tEnter));
-    EXPECT_EQ(forward[0].tEnd, std::min(pureFirst.chords[0].tExit, pureSecond.chords[0].tExit));
-    EXPECT_TRUE(fuzzSwitchWindows(scene.mesh, pureSecond, pureFirst).empty());
-
-    std::array<double, 4> p;
-    for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(3, 0)[ch];
-    int evaluations = 0;
-    EXPECT_TRUE(fuzzMatchesMixedPath(scene, paths, p, evaluations));
-    EXPECT_GT(evaluations, 0);
-    for (int ch = 0; ch < 4; ++ch)
-        for (double delta : {3e-4, -3e-4}) {
-            std::array<double, 4> q = p;
-            q[size_t(ch)] += delta;
-            evaluations = 0;
-            EXPECT_FALSE(fuzzMatchesMixedPath(scene, paths, q, evaluations)) << "channel " << ch << " " << delta;
-            EXPECT_LT(evaluations, kMaxMixedEvaluations); // refuted by the search, not by giving up
-        }
-}
-
 // The harness's own rules, so that a target cannot pass by accident.
 TEST(FuzzRegression, HarnessRejectsWhatItShould) {
     // Not gzip: a clean InputError naming the file.

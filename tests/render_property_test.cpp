@@ -87,50 +87,20 @@ Difference difference(const Image &a, const Image &b) {
     return d;
 }
 
-// The oracle's value per pixel nearest to `image` among rays shifted by (+-1e-7, +-1e-10) pixel. The renderer's
-// contract for a pixel centre exactly on an edge or a face plane is what a slightly shifted ray sees (issue 3,
-// the perturbed top-left rule); the oracle integrates closed tetrahedra, so on such a tie it sees both sides
-// at once. Any one side is right: the shifts are far below anything else that changes a pixel by 1e-4.
-Image nearestShiftedOracle(const Frame &f, const Image &image) {
-    const OracleRenderer oracle(f.scene.mesh, f.scene.scalar, *f.scene.tf, *f.scene.camera);
-    Image out(image.width, image.height);
-    for (int j = 0; j < image.height; ++j)
-        for (int i = 0; i < image.width; ++i) {
-            double best = HUGE_VAL;
-            for (int sx : {-1, 1})
-                for (int sy : {-1, 1}) {
-                    const OraclePixel px = oracle.traceRay(f.scene.camera->rayAt(i + 0.5 + sx * 1e-7, j + 0.5 + sy * 1e-10));
-                    double e = 0;
-                    for (int c = 0; c < 4; ++c) e = std::max(e, std::fabs(px.rgba[c] - double(image.pixel(i, j)[c])));
-                    if (e < best) {
-                        best = e;
-                        for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(px.rgba[c]);
-                    }
-                }
-        }
-    return out;
-}
-
-// What `image` must be within the bound of, per pixel. Where the pixel's own ray is a tie (exactly through an edge
-// or in a face plane: fuzz/fuzz_exact_ray.h), the nearest of the oracle's shifted rays (nearestShiftedOracle), as
-// the renderer promises what a slightly shifted ray sees. Elsewhere the oracle's ray (`oracle`), and where the
-// image differs from that by more than the bound, the exact path of the pixel's ray: production's crossings are
-// that ray's, and the oracle's double clip can stray where a ray runs within rounding along a face
-// (docs/fuzzing.md, "The exact ray"). So no shifted ray accepts a pixel that its own ray decides.
+// What `image` must be within the bound of, per pixel: the oracle's ray (`oracle`), and where the image differs from
+// that by more, the exact path of the pixel's own ray (fuzz/fuzz_exact_ray.h, docs/fuzzing.md "The exact ray"):
+// traced in rationals, and where the ray runs exactly through an edge or in a face plane (a tie, common on aligned
+// meshes, where cell data jump) perturbed as the renderer perturbs it. The oracle integrates closed tetrahedra, so
+// on such a tie it sees both sides at once, and its double clip can stray where a ray runs within rounding along
+// a face.
 Image referenceFor(const Frame &f, const Image &image, const Image &oracle) {
     Image out = oracle;
-    Image shifted;
     for (int j = 0; j < image.height; ++j)
         for (int i = 0; i < image.width; ++i) {
-            const FuzzExactPath exact = fuzzExactPath(f.scene, i, j);
-            if (exact.tie) {
-                if (shifted.rgba.empty()) shifted = nearestShiftedOracle(f, image);
-                for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = shifted.pixel(i, j)[c];
-                continue;
-            }
             double e = 0;
             for (int c = 0; c < 4; ++c) e = std::max(e, std::fabs(double(image.pixel(i, j)[c]) - double(oracle.pixel(i, j)[c])));
             if (e <= kAccurateBound) continue;
+            const FuzzExactPath exact = fuzzExactPath(f.scene, i, j);
             for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(exact.rgba[size_t(c)]);
         }
     return out;
@@ -311,13 +281,15 @@ void expectWithinBound(const Image &a, const Image &b, const std::string &what) 
 // pixel centre. Pixel (2, 1) looks exactly along the cube's edge x = y = 0, inside the boundary faces x = 0
 // and y = 0: the oracle counts the closed chord (opacity 0.9994), the renderer's top-left rule leaves a
 // bottom-left silhouette corner uncovered (0).
-TEST(RenderRegression, RayAlongABoundaryEdgeAgreesWithTheOraclesShiftedRays) {
+TEST(RenderRegression, RayAlongABoundaryEdgeAgreesWithItsExactPerturbedPath) {
     const TetMesh mesh = cubeGrid(1, 1, 1, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six, LinearFunction{{-1, -1, -1}, 0});
     const auto f = makeFrame(mesh, test::alignedView(16, 8, -2, 1), 16, 8, defaultTfFor(mesh, 0.25));
     const Image image = renderFull(*f);
-    // The closed-chord oracle sees 0.9994 at pixel (2, 1); a shifted ray sees one side, which is the contract.
-    EXPECT_GT(difference(image, renderOracle(f->scene)).max, 0.5);
-    expectWithinBound(image, nearestShiftedOracle(*f, image), "against the oracle's shifted rays");
+    // The closed-chord oracle sees 0.9994 at pixel (2, 1); the perturbed ray sees one side, which is the contract.
+    const Image oracle = renderOracle(f->scene);
+    EXPECT_GT(difference(image, oracle).max, 0.5);
+    EXPECT_TRUE(fuzzExactPath(f->scene, 2, 1).tie);
+    expectWithinBound(image, referenceFor(*f, image, oracle), "against the oracle and the exact perturbed paths");
 }
 
 // PermutingVerticesAndTetrahedra...: two cubes with separate vertex copies (coincident faces between them),
