@@ -65,22 +65,33 @@ TEST(FuzzExactRay, RaysInAFacePlaneOrThroughAnEdgeAreTies) {
     EXPECT_FALSE(fuzzExactPath(side, 0, 0).tie);
 }
 
+// A render regression's decoded case and production's value at pixel (i, j).
+struct RegressionPixel {
+    FuzzRenderCase c;
+    std::array<double, 4> production;
+};
+RegressionPixel productionPixel(const std::string &regression, int i, int j) {
+    RegressionPixel r{decodeFuzzRenderCase(test::readFile(std::string(TETSCAN_SOURCE_DIR) + "/fuzz/regressions/render/" +
+                                                          regression)),
+                      {}};
+    const Scene &scene = r.c.scene;
+    const FrameSetup frame = setUpFrame(scene);
+    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
+    ScanlineRenderer renderer(*scene.camera, *integrator, r.c.cellField, frame.sceneRadius);
+    Image production(scene.camera->width(), scene.camera->height());
+    renderer.render(frame.triangles, {0, 0, production.width, production.height}, production);
+    for (int ch = 0; ch < 4; ++ch) r.production[size_t(ch)] = production.pixel(i, j)[ch];
+    return r;
+}
+
 // The finding of 22 December 2026 (docs/fuzzing.md): a perspective ray along the main diagonal of a
 // jittered six-split grid with cell data crosses a face it is nearly parallel to in the middle of its chord.
 // The oracle's double clip keeps it in one tet; the exact path switches, and production is that path.
 TEST(FuzzExactRay, ProductionIsTheExactPathWhereTheOraclesDoubleClipIsNot) {
-    const std::string bytes =
-        test::readFile(std::string(TETSCAN_SOURCE_DIR) +
-                       "/fuzz/regressions/render/perspective-main-diagonal-ray-crossing-a-nearly-parallel-face-mid-chord-cell-data");
-    const FuzzRenderCase c = decodeFuzzRenderCase(bytes);
-    const Scene &scene = c.scene;
-    const FrameSetup frame = setUpFrame(scene);
-    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
-    ScanlineRenderer renderer(*scene.camera, *integrator, c.cellField, frame.sceneRadius);
-    Image production(scene.camera->width(), scene.camera->height());
-    renderer.render(frame.triangles, {0, 0, production.width, production.height}, production);
-    std::array<double, 4> p;
-    for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(3, 3)[ch];
+    const RegressionPixel r =
+        productionPixel("perspective-main-diagonal-ray-crossing-a-nearly-parallel-face-mid-chord-cell-data", 3, 3);
+    const Scene &scene = r.c.scene;
+    const std::array<double, 4> &p = r.production;
 
     const FuzzExactPath exact = fuzzExactPath(scene, 3, 3);
     ASSERT_FALSE(exact.tie);
@@ -109,16 +120,9 @@ TEST(FuzzExactRay, ProductionIsTheExactPathWhereTheOraclesDoubleClipIsNot) {
 // or more; the exact path, perturbed as production perturbs a tie (the point moved by (e, e^2)), is production's
 // value; and moved by twice the tolerance in any channel, production would not match it.
 TEST(FuzzExactRay, ATieIsDecidedByProductionsPerturbation) {
-    const FuzzRenderCase c = decodeFuzzRenderCase(test::readFile(
-        std::string(TETSCAN_SOURCE_DIR) + "/fuzz/regressions/render/perspective-main-diagonal-ray-through-grid-edges-cell-data-tie"));
-    const Scene &scene = c.scene;
-    const FrameSetup frame = setUpFrame(scene);
-    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
-    ScanlineRenderer renderer(*scene.camera, *integrator, c.cellField, frame.sceneRadius);
-    Image production(scene.camera->width(), scene.camera->height());
-    renderer.render(frame.triangles, {0, 0, production.width, production.height}, production);
-    std::array<double, 4> p;
-    for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(2, 2)[ch];
+    const RegressionPixel r = productionPixel("perspective-main-diagonal-ray-through-grid-edges-cell-data-tie", 2, 2);
+    const Scene &scene = r.c.scene;
+    const std::array<double, 4> &p = r.production;
 
     const FuzzExactPath exact = fuzzExactPath(scene, 2, 2);
     ASSERT_TRUE(exact.tie);

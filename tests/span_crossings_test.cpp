@@ -214,36 +214,44 @@ void checkFace(const Vec3 (&p)[3], uint32_t id, const TriangleSetup &setup, cons
         counts.untrusted += checkRow(st, camera, j, counts.planeInDouble, &counts.depthAccuracyOnly);
 }
 
+// 2000 faces seen nearly edge-on by an orthographic camera looking down -z from (16, -16, eyeZ) onto 32 x 32 pixels,
+// each checked on every row it covers (checkFace): two vertices over pixel centres, the third on the line through
+// them but for a tilt of 2^-tiltFirst to 2^-(tiltFirst + tilts - 1) pixel, so that the centres on that line are
+// covered or not by a hair; vertex depths (from the eye plane) uniform in [depthLo, depthHi).
+FaceChecks checkEdgeOnFaces(double eyeZ, double sceneRadius, double depthLo, double depthHi, int tiltFirst, int tilts,
+                            uint32_t seed) {
+    ViewSpec view;
+    view.projection = Projection::Orthographic;
+    view.eye = {16, -16, eyeZ};
+    view.target = {16, -16, eyeZ - 1};
+    view.up = {0, 1, 0};
+    view.orthoHeight = 32;
+    const Camera camera(view, 32, 32);
+    const TriangleSetup setup(camera, sceneRadius);
+    std::mt19937 random(seed);
+    std::uniform_int_distribution<int> centre(2, 29);
+    std::uniform_real_distribution<double> depth(depthLo, depthHi);
+    auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; }; // a pixel centre's coordinate
+    FaceChecks counts;
+    for (int n = 0; n < 2000; ++n) {
+        const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
+        const double tilt = std::ldexp(1.0, -int(tiltFirst + random() % uint32_t(tilts)));
+        Vec3 p[3];
+        p[0] = {x, -y, eyeZ - depth(random)};
+        p[1] = {x2, -y2, eyeZ - depth(random)};
+        const double a = 0.25 + 0.5 * (random() % 3);
+        p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), eyeZ - depth(random)};
+        checkFace(p, uint32_t(n), setup, camera, counts);
+    }
+    return counts;
+}
+
 // Faces whose plane nearly contains the pixel rays (an orthographic camera, a face tilted by 2^-k from the
 // viewing direction): their weights are not determined by the rounding, so the depth comes from the plane
 // intersection instead. The test makes sure such crossings occur and are on the face. (Deterministic faces, one
 // case: a property only so that checkRow's RapidCheck assertions apply.)
 TETSCAN_PROP(SpanCrossings, NearlyEdgeOnFacesTakeThePlaneDepth, 1) {
-    ViewSpec view;
-    view.projection = Projection::Orthographic;
-    view.eye = {16, -16, 8};
-    view.target = {16, -16, 0};
-    view.up = {0, 1, 0};
-    view.orthoHeight = 32;
-    const Camera camera(view, 32, 32);
-    const TriangleSetup setup(camera, 4);
-    std::mt19937 random(20261214);
-    std::uniform_int_distribution<int> centre(2, 29);
-    std::uniform_real_distribution<double> depth(1, 6);
-    auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; }; // a pixel centre's coordinate
-    FaceChecks counts;
-    for (int n = 0; n < 2000; ++n) {
-        // Two vertices over pixel centres, the third on the line through them but for 2^-20 to 2^-50 pixel:
-        // the face is seen almost exactly edge-on, and the centres on that line are covered or not by a hair.
-        const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
-        const double tilt = std::ldexp(1.0, -int(20 + random() % 31));
-        Vec3 p[3];
-        p[0] = {x, -y, 8 - depth(random)};
-        p[1] = {x2, -y2, 8 - depth(random)};
-        const double a = 0.25 + 0.5 * (random() % 3);
-        p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), 8 - depth(random)};
-        checkFace(p, uint32_t(n), setup, camera, counts);
-    }
+    const FaceChecks counts = checkEdgeOnFaces(8, 4, 1, 6, 20, 31, 20261214);
     RC_ASSERT(counts.faces > 100);
     if (counts.untrusted == 0) RC_FAIL("no crossing with untrusted weights: the test does not reach the plane depth");
 }
@@ -284,29 +292,7 @@ TETSCAN_PROP(SpanCrossings, DeepEdgeOnFaceNearTheEyePlaneStaysWithinTheTieWindow
 // (needsDepthAccuracyTest, span_crossings.h). checkRow holds them to the rule bit for bit; the test makes sure such
 // crossings occur. (Fails if no face is flagged: such crossings then keep the weights' depth, not the rule's.)
 TETSCAN_PROP(SpanCrossings, DeepFacesNearTheEyePlaneTestTheirDepthAccuracy, 1) {
-    ViewSpec view;
-    view.projection = Projection::Orthographic;
-    view.eye = {16, -16, 0};
-    view.target = {16, -16, -1};
-    view.up = {0, 1, 0};
-    view.orthoHeight = 32;
-    const Camera camera(view, 32, 32);
-    const TriangleSetup setup(camera, 700);
-    std::mt19937 random(20261222);
-    std::uniform_int_distribution<int> centre(2, 29);
-    std::uniform_real_distribution<double> depth(-640, 30);
-    auto where = [&](std::mt19937 &r) { return centre(r) + 0.5; };
-    FaceChecks counts;
-    for (int n = 0; n < 2000; ++n) {
-        const double x = where(random), y = where(random), x2 = where(random), y2 = where(random);
-        const double tilt = std::ldexp(1.0, -int(6 + random() % 25));
-        Vec3 p[3];
-        p[0] = {x, -y, -depth(random)};
-        p[1] = {x2, -y2, -depth(random)};
-        const double a = 0.25 + 0.5 * (random() % 3);
-        p[2] = {x + a * (x2 - x) - tilt * (y2 - y), -(y + a * (y2 - y) + tilt * (x2 - x)), -depth(random)};
-        checkFace(p, uint32_t(n), setup, camera, counts);
-    }
+    const FaceChecks counts = checkEdgeOnFaces(0, 700, -640, 30, 6, 25, 20261222);
     RC_ASSERT(counts.faces > 100);
     if (counts.depthAccuracyOnly == 0) RC_FAIL("no crossing untrusted by its depth accuracy alone: the test misses the case");
 }
