@@ -3,6 +3,7 @@
 // it, production equal to the exact path where the oracle's double clip, or its shifted rays, are not.
 #include "fuzz/fuzz_exact_ray.h"
 #include "fuzz/fuzz_render_check.h"
+#include "mesh/validation/mesh_repair.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>
@@ -63,6 +64,40 @@ TEST(FuzzExactRay, RaysInAFacePlaneOrThroughAnEdgeAreTies) {
     side.camera.emplace(orthographicView({-1.9, -2, 0.5}, {0.1, 0, 0.5}, {0, 0, 1}, 1.0), 1, 1);
     EXPECT_EQ(fuzzExactPath(side, 0, 0).chords.size(), 1u);
     EXPECT_FALSE(fuzzExactPath(side, 0, 0).tie);
+}
+
+// The perturbation's second term: two tets (cell values 1 and 2) share a face in the plane y = 0, and an orthographic
+// ray straight down -z runs in that plane. Moving the pixel point by e to the right keeps it there; the e^2 term
+// moves it down the image (py + e^2), to y < 0, into the lower tet. The exact path takes that tet, and production
+// agrees.
+TEST(FuzzExactRay, TheSecondOrderPerturbationDecidesARayInAPlaneThroughTheImagesXAxis) {
+    Scene scene;
+    for (Vec3 p : {Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, 1, 0}, Vec3{0, -1, 0}}) scene.mesh.addVertex(p);
+    scene.mesh.tets.push_back({0, 1, 2, 3}); // y >= 0
+    scene.mesh.tets.push_back({0, 2, 1, 4}); // y <= 0
+    Field field;
+    field.name = "c";
+    field.association = FieldAssociation::Cell;
+    field.values = {1, 2};
+    scene.mesh.cellFields.push_back(field);
+    repairForRendering(scene.mesh);
+    scene.scalar = bindScalar(scene.mesh, "");
+    scene.camera.emplace(orthographicView({0.25, 0, 5}, {0.25, 0, 0}, {0, 1, 0}, 1.0), 1, 1);
+    scene.tf.emplace(std::vector<ColorPoint>{{1, 0.9, 0.1, 0.1}, {2, 0.1, 0.1, 0.9}},
+                     std::vector<OpacityPoint>{{1, 0.5}, {2, 0.5}}, 0.5);
+    const FuzzExactPath exact = fuzzExactPath(scene, 0, 0);
+    EXPECT_TRUE(exact.tie);
+    ASSERT_EQ(exact.chords.size(), 1u);
+    EXPECT_EQ(exact.chords[0].sEnter, 2.0); // the lower tet's cell value
+    const FrameSetup frame = setUpFrame(scene);
+    const std::unique_ptr<SegmentIntegrator> integrator = makeIntegrator("accurate", *scene.tf);
+    ScanlineRenderer renderer(*scene.camera, *integrator, true, frame.sceneRadius);
+    Image production(1, 1);
+    renderer.render(frame.triangles, {0, 0, 1, 1}, production);
+    std::array<double, 4> p;
+    for (int ch = 0; ch < 4; ++ch) p[size_t(ch)] = production.pixel(0, 0)[ch];
+    EXPECT_GT(p[3], 0.1);
+    EXPECT_LE(fuzzExactPathDifference(exact, p), 1e-6);
 }
 
 // A render regression's decoded case and production's value at pixel (i, j).
