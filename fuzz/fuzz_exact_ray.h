@@ -14,6 +14,7 @@
 // there: a ray within rounding of a face or an edge may switch tets anywhere along it.
 #pragma once
 
+#include "core/image.h"
 #include "fuzz/fuzz_checks.h"
 #include "oracle/oracle_integrator.h"
 #include "oracle/oracle_renderer.h"
@@ -218,6 +219,23 @@ inline double fuzzExactPathDifference(const FuzzExactPath &exact, const std::arr
     double off = 0;
     for (int ch = 0; ch < 4; ++ch) off = std::max(off, std::fabs(rgba[size_t(ch)] - exact.rgba[size_t(ch)]));
     return off;
+}
+
+// The image a production image is held to, pixel by pixel: the oracle's value where production is within
+// `tolerance` of it in every channel, else the exact path of the pixel's own ray (its crossings are production's
+// promise; the oracle's double clip can stray within rounding of a face, and its closed tets see both sides of a
+// tie). The test suite's comparisons of aligned meshes use it (render_property_test, stress_support.h).
+inline Image exactPathReference(const Scene &scene, const Image &production, const Image &oracle, double tolerance) {
+    Image out = oracle;
+    for (int j = 0; j < production.height; ++j)
+        for (int i = 0; i < production.width; ++i) {
+            double e = 0;
+            for (int c = 0; c < 4; ++c) e = std::max(e, std::fabs(double(production.pixel(i, j)[c]) - oracle.pixel(i, j)[c]));
+            if (e <= tolerance) continue;
+            const FuzzExactPath exact = fuzzExactPath(scene, i, j);
+            for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(exact.rgba[size_t(c)]);
+        }
+    return out;
 }
 
 } // namespace tetscan

@@ -87,23 +87,13 @@ Difference difference(const Image &a, const Image &b) {
     return d;
 }
 
-// What `image` must be within the bound of, per pixel: the oracle's ray (`oracle`), and where the image differs from
-// that by more, the exact path of the pixel's own ray (fuzz/fuzz_exact_ray.h, docs/fuzzing.md "The exact ray"):
-// traced in rationals, and where the ray runs exactly through an edge or in a face plane (a tie, common on aligned
-// meshes, where cell data jump) perturbed as the renderer perturbs it. The oracle integrates closed tetrahedra, so
-// on such a tie it sees both sides at once, and its double clip can stray where a ray runs within rounding along
-// a face.
+// What `image` must be within the bound of, per pixel: the oracle's ray, and where the image differs from that by
+// more, the exact path of the pixel's own ray (exactPathReference, fuzz/fuzz_exact_ray.h; docs/fuzzing.md "The exact
+// ray"): traced in rationals, and where the ray runs exactly through an edge or in a face plane (a tie, common on
+// aligned meshes, where cell data jump) perturbed as the renderer perturbs it. The oracle integrates closed
+// tetrahedra, so on such a tie it sees both sides at once.
 Image referenceFor(const Frame &f, const Image &image, const Image &oracle) {
-    Image out = oracle;
-    for (int j = 0; j < image.height; ++j)
-        for (int i = 0; i < image.width; ++i) {
-            double e = 0;
-            for (int c = 0; c < 4; ++c) e = std::max(e, std::fabs(double(image.pixel(i, j)[c]) - double(oracle.pixel(i, j)[c])));
-            if (e <= kAccurateBound) continue;
-            const FuzzExactPath exact = fuzzExactPath(f.scene, i, j);
-            for (int c = 0; c < 4; ++c) out.pixel(i, j)[c] = float(exact.rgba[size_t(c)]);
-        }
-    return out;
+    return exactPathReference(f.scene, image, oracle, kAccurateBound);
 }
 
 // A random case: mesh, image size, view and a transfer function over the field's range (the default ramp,

@@ -65,15 +65,10 @@ void checkLattice(CubeSplit split, const std::vector<NamedView> &views, bool cel
         const Scene scene = makeScene(mesh, v.view, v.width, v.height, tf, cellData ? "cellhash" : "");
         const std::string name = std::string(splitName(split)) + (cellData ? " cell " : " point ") + v.name;
         // Point data is continuous across faces, so a ray inside an interior face plane has one integral:
-        // compare with the oracle's own rays. Cell data jumps across faces: such a ray is a tie, compared
-        // with the nearest of the oracle's rays shifted to the four diagonal sides; the shift adds at most
-        // tieShiftBound (every crossing moves; 4 cubes deep, at most 3 tets per cube and the two boundary
-        // faces: 14 crossings along an axis, 40 along a diagonal; cosMin 1/sqrt(3) for the main diagonal,
-        // 0.05 as a floor for the perspective views' most oblique rays).
-        const CaseOutcome out =
-            cellData ? checkAgainstTieShiftedOracle(name, scene, kOracleTolerance + tieShiftBound(scene, 40, 0.05),
-                                                    kOracleReason + std::string(" + tie shift (< 1e-6)"))
-                     : checkAgainstOracle(name, scene, kOracleTolerance, kOracleReason);
+        // compare with the oracle's own rays. Cell data jumps across faces: such a ray is a tie, which the
+        // renderer resolves by its perturbation; where it differs from the oracle, compared with the exact path
+        // of its own ray, perturbed alike (checkAgainstOracle's exactWhereItDiffers).
+        const CaseOutcome out = checkAgainstOracle(name, scene, kOracleTolerance, kOracleReason, "", cellData);
         EXPECT_GT(maxAlpha(out.oracle.image), 0.1) << name << ": the view must see the lattice";
     }
 }
@@ -112,24 +107,25 @@ TEST(StressLattice, RenumberedLatticeMatchesOracle) {
 // ill-conditioned); both renderers resolve it by a half-open rule. The production rule is the top-left
 // perturbation of the pixel centre by (+eps, +eps^2) in pixel coordinates (x right, y down), so looking
 // along -z with up +y it covers x in [0, 4) and y in (0, 4]. The boundary rays are checked against that
-// rule: the oracle's rays are shifted to the side that rule picks (renderShiftedReference), and the number
-// of covered boundary rays is counted exactly.
+// rule: where production differs from the oracle, against the exact path of the ray perturbed alike
+// (exactPathReference), and the number of covered boundary rays is counted exactly.
 TEST(StressLattice, BoundaryPlanesAreHalfOpen) {
     for (CubeSplit split : {CubeSplit::Five, CubeSplit::Six}) {
         const TetMesh mesh = cubeGrid(kCells, kCells, kCells, {0, 0, 0}, {1, 1, 1}, split);
         const TransferFunction tf = smoothTransferFunction(0, 24, 1.0, 0.4);
         const Scene scene = makeScene(mesh, orthographicView({2, 2, 10}, {2, 2, 0}, {0, 1, 0}, 41.0 / 8.0), 41, 41, tf);
         const ProductionRender production = renderProduction(scene);
-        const OracleRender reference = renderShiftedReference(scene);
+        const OracleRender oracle = renderReference(scene);
+        const Image reference = exactPathReference(scene, production.image, oracle.image, kOracleTolerance);
         // Pixel column i has world x = -1/2 + i/8 (i = 4: x = 0, i = 36: x = 4); row j has y = 4.5 - j/8.
         auto onBoundary = [](int i, int j) { return i == 4 || i == 36 || j == 4 || j == 36; };
         Row row;
         row.caseName = std::string(splitName(split)) + " boundary planes, half-open rule";
         row.width = row.height = 41;
-        row.comparedWith = "oracle (tie-shifted rays)";
-        row.tolerance = kOracleTolerance + tieShiftBound(scene, 14, 1.0);
-        row.toleranceReason = kOracleReason + std::string(" + tie shift (< 1e-6); rays in boundary planes");
-        row.error = imageError(production.image, reference.image);
+        row.comparedWith = "oracle, else the exact perturbed path";
+        row.tolerance = kOracleTolerance;
+        row.toleranceReason = kOracleReason + std::string("; rays in boundary planes");
+        row.error = imageError(production.image, reference);
         row.brokenChains = production.stats.brokenChains;
         row.productionSeconds = production.seconds;
         int boundaryCovered = 0;

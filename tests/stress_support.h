@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "core/vec3.h"
+#include "fuzz/fuzz_exact_ray.h"
 #include "mesh/mesh_generators.h"
 #include "oracle/oracle_renderer.h"
 #include "render/frame_setup.h"
@@ -235,38 +236,6 @@ inline OracleRender renderReference(const Scene &scene) {
     return out;
 }
 
-// The oracle's image of rays shifted to the side the production tie rule picks (kTieShiftX, kTieShiftY in
-// oracle_renderer.h). A ray lying exactly in a face plane is ill-conditioned (docs/oracle.md): the integral
-// jumps as the ray moves, and each renderer resolves it by its own half-open rule.
-inline OracleRender renderShiftedReference(const Scene &scene, double signX = 1, double signY = 1) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Camera &camera = *scene.camera;
-    const OracleRenderer oracle(scene.mesh, scene.scalar, *scene.tf, camera);
-    OracleRender out;
-    out.image = Image(camera.width(), camera.height());
-    for (int j = 0; j < camera.height(); ++j)
-        for (int i = 0; i < camera.width(); ++i) {
-            const OraclePixel p = oracle.traceRay(camera.rayAt(i + 0.5 + signX * kTieShiftX, j + 0.5 + signY * kTieShiftY));
-            for (int c = 0; c < 4; ++c) out.image.pixel(i, j)[c] = float(p.rgba[c]);
-        }
-    out.stats = oracle.buildStats();
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return out;
-}
-
-// What the shift itself can change on a ray that is not a tie: every crossing moves by at most the shift's
-// world length / cosMin along the ray, and each changes C and A by at most tauMax times that.
-inline double tieShiftBound(const Scene &scene, int crossings, double cosMin) {
-    const Camera &camera = *scene.camera;
-    const Ray a = camera.rayAt(0.5, 0.5), b = camera.rayAt(1.5, 0.5);
-    // World length of one pixel at the far end of the mesh (perspective: grows with distance).
-    const BBox box = scene.mesh.bounds();
-    const double far = length(box.center() - camera.eye()) + 0.5 * box.diagonal();
-    const double pixelWorld = camera.orthographic() ? length(b.origin - a.origin)
-                                                    : length(b.direction - a.direction) * far;
-    return crossings * slopesOf(*scene.tf).tauMax * (kTieShiftX + kTieShiftY) * pixelWorld / cosMin;
-}
-
 // ---------------------------------------------------------------------------------------------------------
 // Comparison
 
@@ -394,16 +363,24 @@ struct CaseOutcome {
 // Renders `scene` with production and oracle, asserts brokenChains == 0 and the error within `tolerance`
 // (its size explained by `reason`), checks that the oracle's float margin covers every tetrahedron (else a
 // grazing ray could be lost by the reference itself), and records the row.
+// With `exactWhereItDiffers`, a pixel that differs from the oracle by more than the tolerance is held to the exact
+// path of its own ray instead (exactPathReference, fuzz/fuzz_exact_ray.h): for lattices with cell data, whose rays
+// in face planes and through edges are ties that the renderer resolves by its perturbation (docs/design.md) and the
+// oracle's closed tets see from both sides.
 inline CaseOutcome checkAgainstOracle(const std::string &caseName, const Scene &scene, double tolerance,
-                                      const std::string &reason, const std::string &note = "") {
+                                      const std::string &reason, const std::string &note = "",
+                                      bool exactWhereItDiffers = false) {
     CaseOutcome out;
     out.production = renderProduction(scene);
     out.oracle = renderReference(scene);
-    out.error = imageError(out.production.image, out.oracle.image);
+    out.error = imageError(out.production.image,
+                           exactWhereItDiffers ? exactPathReference(scene, out.production.image, out.oracle.image, tolerance)
+                                               : out.oracle.image);
     EXPECT_EQ(out.oracle.stats.tetsWithoutMarginGuarantee, 0u)
         << caseName << ": the oracle cannot guarantee its candidates for tets thinner than its float margin";
     Row row;
     row.caseName = caseName;
+    if (exactWhereItDiffers) row.comparedWith = "oracle, else the exact perturbed path";
     row.width = scene.camera->width();
     row.height = scene.camera->height();
     row.tolerance = tolerance;
@@ -418,80 +395,6 @@ inline CaseOutcome checkAgainstOracle(const std::string &caseName, const Scene &
     return out;
 }
 
-// Per pixel the smallest error against any of `references` (the largest channel error decides): a tie
-// resolved to either side is right, as long as it is one side.
-inline ImageError nearestReferenceError(const Image &image, const std::vector<const Image *> &references) {
-    Image nearest(image.width, image.height);
-    for (int j = 0; j < image.height; ++j)
-        for (int i = 0; i < image.width; ++i) {
-            double best = INFINITY;
-            for (const Image *r : references) {
-                double e = 0;
-                for (int c = 0; c < 4; ++c) e = std::max(e, double(std::fabs(image.pixel(i, j)[c] - r->pixel(i, j)[c])));
-                if (e < best) {
-                    best = e;
-                    for (int c = 0; c < 4; ++c) nearest.pixel(i, j)[c] = r->pixel(i, j)[c];
-                }
-            }
-        }
-    return imageError(image, nearest);
-}
-
-// Cell data jumps across faces, so a ray inside a face plane (or through an edge) is a tie: the watertight
-// rule promises the crossings of *some* slightly shifted ray (docs/design.md), and which side wins depends on
-// the rounding of the projected vertices. Compared, per pixel, with the nearest of the oracle's images of
-// the rays shifted by (+-kTieShiftX, +-kTieShiftY) pixels: a lost or doubled crossing matches none of them.
-inline CaseOutcome checkAgainstTieShiftedOracle(const std::string &caseName, const Scene &scene, double tolerance,
-                                                const std::string &reason, const std::string &note = "") {
-    CaseOutcome out;
-    out.production = renderProduction(scene);
-    std::vector<OracleRender> refs;
-    for (double sx : {1.0, -1.0})
-        for (double sy : {1.0, -1.0}) refs.push_back(renderShiftedReference(scene, sx, sy));
-    out.oracle = refs[0];
-    out.error = nearestReferenceError(out.production.image, {&refs[0].image, &refs[1].image, &refs[2].image, &refs[3].image});
-    EXPECT_EQ(out.oracle.stats.tetsWithoutMarginGuarantee, 0u) << caseName;
-    Row row;
-    row.caseName = caseName;
-    row.comparedWith = "oracle, nearest of 4 tie-shifted rays";
-    row.width = scene.camera->width();
-    row.height = scene.camera->height();
-    row.tolerance = tolerance;
-    row.toleranceReason = reason;
-    row.error = out.error;
-    row.brokenChains = out.production.stats.brokenChains;
-    row.misordered = out.production.stats.misordered;
-    row.productionSeconds = out.production.seconds;
-    for (const OracleRender &r : refs) row.oracleSeconds += r.seconds;
-    row.note = note;
-    expectWithin(row);
-    return out;
-}
-
-// As checkAgainstOracle, against the oracle's rays shifted to the production tie rule's side.
-inline CaseOutcome checkAgainstShiftedOracle(const std::string &caseName, const Scene &scene, double tolerance,
-                                             const std::string &reason, const std::string &note = "") {
-    CaseOutcome out;
-    out.production = renderProduction(scene);
-    out.oracle = renderShiftedReference(scene);
-    out.error = imageError(out.production.image, out.oracle.image);
-    EXPECT_EQ(out.oracle.stats.tetsWithoutMarginGuarantee, 0u) << caseName;
-    Row row;
-    row.caseName = caseName;
-    row.comparedWith = "oracle (tie-shifted rays)";
-    row.width = scene.camera->width();
-    row.height = scene.camera->height();
-    row.tolerance = tolerance;
-    row.toleranceReason = reason;
-    row.error = out.error;
-    row.brokenChains = out.production.stats.brokenChains;
-    row.misordered = out.production.stats.misordered;
-    row.productionSeconds = out.production.seconds;
-    row.oracleSeconds = out.oracle.seconds;
-    row.note = note;
-    expectWithin(row);
-    return out;
-}
 
 inline const std::string kOracleReason =
     "renderer promise 1e-4 (SPEC 4) + oracle 1e-7 (docs/oracle.md)";
