@@ -105,10 +105,10 @@ __attribute__((noinline)) void exactPlaneDepths(const ScreenTriangle &st, const 
 // The crossings of the span's columns whose weights were not trusted: the plane depth (plane_depth.h) in double
 // where its bound is within kWeightConditioning of the face's depth range (as the weights' would have to be) and
 // within kCrossingDepthAccuracy (|t| + 1), else exact, clamped to that range (which also maps NaN to its near end),
-// then the field at it. The trusted columns' values stand; the lanes' test is the same as oneSpan's, bit for bit. Rare (small faces far from the
-// eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique view), so out of line and
-// batched (SpanCrossingRow): oneSpan only notes that a span has such a column. The face's part of the plane depth comes
-// from its memo (FacePlaneMemo), made on its first such span.
+// then the field at it. The trusted columns' values stand; the lanes' test is the same as oneSpan's, bit for bit.
+// Rare (small faces far from the eye, faces nearly containing the ray: 4% of the crossings of Blunt Fin's oblique
+// view), so out of line and batched (SpanCrossingRow): oneSpan only notes that a span has such a column. The face's
+// part of the plane depth comes from its memo (FacePlaneMemo), made on its first such span.
 template <bool kTestDepth>
 [[gnu::always_inline]] inline void redoBody(const SpanJob &job, double rowY, double rowV, const SpanColumns &columns,
                                             double *tOut, double *sOut) {
@@ -120,8 +120,8 @@ template <bool kTestDepth>
         memo.source = st.source;
     }
     const FacePlane &plane = memo.plane;
-    const double lo = std::min({st.depth[0], st.depth[1], st.depth[2]});
-    const double hi = std::max({st.depth[0], st.depth[1], st.depth[2]});
+    const DepthSpread spread = depthSpread(st.depth);
+    const double lo = spread.lo, hi = spread.hi;
     const Lanes limit = all(kWeightConditioning * (hi - lo)), loLanes = all(lo), hiLanes = all(hi);
     const SpanForms f = spanForms(st, rowY, rowV);
     const Lanes step = {0, 1, 2, 3}, V = all(planeV(rowY, basis.height));
