@@ -5,6 +5,7 @@
 #include "core/huge_page_allocator.h"
 #include "core/progress.h"
 #include "core/run_on_threads.h"
+#include "render/ray_walk.h"
 #include "render/row_range.h"
 #include "render/span_crossings.h"
 #include "render/z_list.h"
@@ -25,37 +26,6 @@ namespace tetscan {
 
 namespace {
 
-// What the pixel loop reads of a span on the current scanline: where its crossings are (the crossing at
-// column i is crossingT/S[offset + i], computed for the whole span at once when the span is made), the last
-// column it covers and the tets on its two sides (what the tie repair and the chain walk compare).
-struct SpanInRow {
-    int32_t offset; // index of the span's column-0 crossing in the row's arrays (first crossing - first column)
-    int32_t last;   // last covered column
-    int32_t fromTet, toTet;
-};
-static_assert(sizeof(SpanInRow) == 16, "one aligned load per crossing in the pixel loop");
-
-// Whether one side of the span's face is outside the mesh (the walk's inside/outside parity): tets are
-// numbered from 0 and kOutside is negative.
-static_assert(kOutside < 0, "crossesBoundary tests the sign");
-inline bool crossesBoundary(const SpanInRow &q) { return (q.fromTet | q.toTet) < 0; }
-
-// What is read of a span only when it starts or ends, and by the eye-inside and cell-data segments.
-struct SpanTopology {
-    double fromRow, fromPerU; // ds/dt in the tet the ray comes from: fromRow + fromPerU * u
-    double cellFrom, cellTo;
-    uint64_t chainStep; // tetHash(toTet) - tetHash(fromTet), for the chain check
-};
-
-// A 64-bit hash of a tet id (0 for the outside), for the order-independent chain check.
-inline uint64_t tetHash(int32_t tet) {
-    if (tet == kOutside) return 0;
-    uint64_t h = uint64_t(uint32_t(tet)) + 0x9E3779B97F4A7C15ull;
-    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
-    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
-    return h ^ (h >> 31);
-}
-
 // How many active triangles ahead of the one being spanned are prefetched: enough to cover a cache miss
 // (~100 ns from memory, less from L3) with the ~20 ns one triangle takes, few enough that the lines are still
 // in L1.
@@ -75,78 +45,6 @@ constexpr size_t kSetupFacesPerThread = 4096;
 
 // Entries past a span's crossings that spanCrossings may write (it writes whole groups of four).
 constexpr int64_t kSpanLanePadding = 3;
-
-// What walkRay reads besides the crossings: the row's spans and their topology, the row's fields at this pixel
-// (fieldAt[offset] is a span's crossing here), the pixel's u and ray length per unit of t, whether the eye is
-// inside the mesh, and whether the scalar is per cell.
-struct RayWalkInput {
-    const SpanInRow *span;
-    const SpanTopology *topology;
-    const double *fieldAt;
-    double u, segmentScale;
-    bool eyeInside, cellData;
-};
-struct RayWalk {
-    int32_t start;     // the tet the ray starts in (kOutside unless the eye is inside)
-    bool ordered, tie; // each crossing continues the tet chain; some successor lies within the tie tolerance
-    size_t segments;
-};
-
-// Walks the pixel's crossings z[0 .. m) front to back, writing the inside segments, and checks the chain. Inside or
-// outside is decided by the parity of boundary crossings, which the watertight coverage rule counts exactly: the eye
-// is inside iff the ray crosses the boundary an odd number of times. The tet chain (from -> to) serves cell values
-// and the consistency check: a consistent crossing set telescopes, sum of h(to) - h(from) = h(last) - h(start) =
-// -h(start); walked in order, each crossing must leave the tet the next enters. The tie test: repairTies has a
-// group to reorder exactly when some crossing's successor lies within the tie tolerance of it (the same expression
-// as its groups' links), so a pixel without one needs no separate scan. A function of its own, so that its inputs are
-// parameters (registers) rather than a closure's members, which the segment stores could alias.
-RayWalk walkRay(const Crossing *z, size_t m, const RayWalkInput &in, RaySegment *segments) {
-    const SpanInRow *const span = in.span;
-    const SpanTopology *const topology = in.topology;
-    const double *const fieldAt = in.fieldAt;
-    const double scale = in.segmentScale;
-    const bool cellData = in.cellData;
-    bool inside = in.eyeInside;
-    const SpanInRow *q = &span[z[0].span]; // the span of z[k]
-    const int32_t start = inside ? q->fromTet : kOutside;
-    bool ordered = q->fromTet == start, tie = false;
-    size_t count = 0;
-    auto add = [&](double sFront, double sBack, double length) {
-        RaySegment &seg = segments[count++];
-        seg.sFront = sFront;
-        seg.sBack = sBack;
-        seg.length = length;
-    };
-    double t = z[0].t, s = fieldAt[q->offset]; // z[k]'s depth and field
-    if (inside) {
-        // The eye is inside a tetrahedron: the ray starts there (SPEC section 3).
-        const SpanTopology &tp = topology[z[0].span];
-        const double s0 = cellData ? tp.cellFrom : s - t * (tp.fromRow + tp.fromPerU * in.u);
-        const double s1 = cellData ? tp.cellFrom : s;
-        add(s0, s1, t * scale);
-    }
-    for (size_t k = 0; k + 1 < m; ++k) {
-        const Crossing &next = z[k + 1];
-        const SpanInRow *qNext = &span[next.span];
-        const double tNext = next.t, sNext = fieldAt[qNext->offset];
-        tie |= tNext <= t + kTieTolerance * (t + 1.0);
-        ordered &= q->toTet == qNext->fromTet;
-        inside ^= crossesBoundary(*q); // a boundary face
-        if (inside) { // else a gap in a non-convex mesh, which contributes nothing
-            const double len = std::max(tNext - t, 0.0) * scale;
-            if (cellData) {
-                const double cell = topology[z[k].span].cellTo;
-                add(cell, cell, len);
-            } else {
-                add(s, sNext, len);
-            }
-        }
-        q = qNext;
-        t = tNext;
-        s = sNext;
-    }
-    return RayWalk{start, ordered, tie, count};
-}
 
 } // namespace
 

@@ -1,5 +1,7 @@
 #include "render/span_crossings.h"
 
+#include "core/cpu_features.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -231,10 +233,7 @@ __attribute__((target("avx2"))) bool testedPassAvx2(const SpanJob &job, double p
 
 } // namespace
 
-SpanIsa bestSpanIsa() {
-    __builtin_cpu_init(); // needed when this runs before main
-    return __builtin_cpu_supports("avx2") ? SpanIsa::kAvx2 : SpanIsa::kBaseline;
-}
+SpanIsa bestSpanIsa() { return cpuHasAvx2() ? SpanIsa::kAvx2 : SpanIsa::kBaseline; }
 
 SpanColumns::SpanColumns(int width) {
     const size_t n = size_t(std::max(width, 0)) + 3;

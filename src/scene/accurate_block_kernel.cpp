@@ -3,6 +3,7 @@
 // (docs/integrators.md, "Block path"; the argument why it keeps the bound is below, above BlockKernel).
 // The arithmetic the lanes share with the scalar fast path is in accurate_integrator_detail.h.
 #include "core/check.h"
+#include "core/cpu_features.h"
 #include "scene/accurate_integrator.h"
 #include "scene/accurate_integrator_detail.h"
 #include "scene/fast_extinction.h"
@@ -866,21 +867,13 @@ struct AccurateIntegrator::BlockKernel {
     }
 };
 
-bool AccurateIntegrator::avx2Available() {
-    __builtin_cpu_init(); // needed when this runs before main (a static integrator)
-    return __builtin_cpu_supports("avx2");
-}
+bool AccurateIntegrator::avx2Available() { return cpuHasAvx2(); }
 
 AccurateIntegrator::BlockIsa AccurateIntegrator::bestBlockIsa() {
     return avx512Available() ? BlockIsa::kAvx512 : avx2Available() ? BlockIsa::kAvx2 : BlockIsa::kBaseline;
 }
 
-bool AccurateIntegrator::avx512Available() {
-    __builtin_cpu_init();
-    // libgcc's (and compiler-rt's) test also checks that the OS saves the zmm and mask registers (XGETBV).
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-           __builtin_cpu_supports("avx512vl");
-}
+bool AccurateIntegrator::avx512Available() { return cpuHasAvx512(); }
 
 namespace {
 bool isaAvailable(AccurateIntegrator::BlockIsa isa) {
