@@ -46,6 +46,12 @@ Walked walk(const Pixel &p, const RayWalkInput &in) {
     return w;
 }
 
+void expectSegment(const RaySegment &seg, double sFront, double sBack, double length) {
+    EXPECT_EQ(seg.sFront, sFront);
+    EXPECT_EQ(seg.sBack, sBack);
+    EXPECT_EQ(seg.length, length);
+}
+
 TEST(RayWalk, AConvexChainGivesOneSegmentPerTetBetweenItsBoundaryFaces) {
     // Outside -> 4 -> 7 -> 9 -> outside: three segments, between crossings 0-1, 1-2, 2-3.
     const Pixel p = chainPixel({1.0, 1.5, 2.25, 4.0}, {kOutside, 4, 7, 9, kOutside});
@@ -54,13 +60,9 @@ TEST(RayWalk, AConvexChainGivesOneSegmentPerTetBetweenItsBoundaryFaces) {
     EXPECT_TRUE(w.walk.ordered);
     EXPECT_FALSE(w.walk.tie);
     ASSERT_EQ(w.segments.size(), 3u);
-    EXPECT_EQ(w.segments[0].sFront, 1.0);
-    EXPECT_EQ(w.segments[0].sBack, 3.0);
-    EXPECT_EQ(w.segments[0].length, 1.0);
-    EXPECT_EQ(w.segments[1].length, 1.5);
-    EXPECT_EQ(w.segments[2].sFront, 5.0);
-    EXPECT_EQ(w.segments[2].sBack, 7.0);
-    EXPECT_EQ(w.segments[2].length, 3.5);
+    expectSegment(w.segments[0], 1.0, 3.0, 1.0);
+    expectSegment(w.segments[1], 3.0, 5.0, 1.5);
+    expectSegment(w.segments[2], 5.0, 7.0, 3.5);
 }
 
 TEST(RayWalk, AGapBetweenTwoBoundaryFacesContributesNothing) {
@@ -69,9 +71,8 @@ TEST(RayWalk, AGapBetweenTwoBoundaryFacesContributesNothing) {
     const Walked w = walk(p, p.input(0.0, 1.0, false, false));
     EXPECT_TRUE(w.walk.ordered);
     ASSERT_EQ(w.segments.size(), 2u);
-    EXPECT_EQ(w.segments[0].sFront, 1.0);
-    EXPECT_EQ(w.segments[1].sFront, 5.0);
-    EXPECT_EQ(w.segments[1].sBack, 7.0);
+    expectSegment(w.segments[0], 1.0, 3.0, 1.0);
+    expectSegment(w.segments[1], 5.0, 7.0, 1.0);
 }
 
 TEST(RayWalk, AnEyeInsideStartsWithTheSegmentFromTheEyeInItsTet) {
@@ -82,19 +83,16 @@ TEST(RayWalk, AnEyeInsideStartsWithTheSegmentFromTheEyeInItsTet) {
     EXPECT_EQ(w.walk.start, 3);
     EXPECT_TRUE(w.walk.ordered);
     ASSERT_EQ(w.segments.size(), 2u);
-    EXPECT_EQ(w.segments[0].sFront, 0.5);
-    EXPECT_EQ(w.segments[0].sBack, 1.0);
-    EXPECT_EQ(w.segments[0].length, 0.5);
-    EXPECT_EQ(w.segments[1].length, 1.5);
+    expectSegment(w.segments[0], 0.5, 1.0, 0.5);
+    expectSegment(w.segments[1], 1.0, 3.0, 1.5);
 }
 
 TEST(RayWalk, CellDataTakesEachSegmentsValueFromTheTetItCrosses) {
     const Pixel p = chainPixel({1.0, 2.0, 3.0}, {kOutside, 4, 7, kOutside});
     const Walked w = walk(p, p.input(0.0, 1.0, false, true));
     ASSERT_EQ(w.segments.size(), 2u);
-    EXPECT_EQ(w.segments[0].sFront, 14.0);
-    EXPECT_EQ(w.segments[0].sBack, 14.0);
-    EXPECT_EQ(w.segments[1].sFront, 17.0);
+    expectSegment(w.segments[0], 14.0, 14.0, 1.0);
+    expectSegment(w.segments[1], 17.0, 17.0, 1.0);
 }
 
 TEST(RayWalk, ABrokenChainAndATieAreReported) {
