@@ -1,6 +1,6 @@
 // The z-list's order and sorts (src/render/z_list.h): sortCrossings and insertSorted give the (depth, face id)
-// order of std::sort whatever the input order, both when the insertion runs to the end and when its move
-// budget sends it to std::sort; ties in depth are broken by the face id.
+// order of std::sort whatever the input order, by insertion (short lists) and by merging runs (longer ones); ties
+// in depth are broken by the face id.
 #include "render/z_list.h"
 
 #include <gtest/gtest.h>
@@ -40,6 +40,13 @@ std::vector<Crossing> drawCrossings(size_t n) {
     return z;
 }
 
+// sortCrossings with scratch of its own.
+void sortWithScratch(std::vector<Crossing> &z) {
+    std::vector<Crossing> scratch(z.size());
+    std::vector<uint32_t> runs(z.size());
+    sortCrossings(z.data(), z.size(), scratch.data(), runs.data());
+}
+
 bool sameCrossings(const std::vector<Crossing> &a, const std::vector<Crossing> &b) {
     return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const Crossing &x, const Crossing &y) {
         return x.t == y.t && x.faceId == y.faceId && x.span == y.span;
@@ -51,7 +58,7 @@ RC_GTEST_PROP(ZList, SortCrossingsGivesTheStrictOrderOfStdSort, ()) {
     std::vector<Crossing> z = drawCrossings(n);
     std::vector<Crossing> expected = z;
     std::sort(expected.begin(), expected.end(), crossingBefore);
-    sortCrossings(z.data(), z.size());
+    sortWithScratch(z);
     RC_ASSERT(sameCrossings(z, expected));
 }
 
@@ -65,24 +72,31 @@ RC_GTEST_PROP(ZList, InsertSortedKeepsTheListSorted, ()) {
     RC_ASSERT(sameCrossings(z, expected));
 }
 
-// Both of sortCrossings' ways are taken: a reversed list of n needs n (n - 1) / 2 moves, within the budget of
-// kInsertionMovesPerCrossing * n for n <= 2 * 32 + 1 and beyond it above (the std::sort fallback).
-TEST(ZList, ReversedListsOnBothSidesOfTheMoveBudgetAreSorted) {
-    static_assert(kInsertionMovesPerCrossing == 32, "the sizes below straddle the budget for 32 moves per crossing");
-    for (size_t n : {size_t(2), size_t(64), size_t(65), size_t(66), size_t(67), size_t(1000)}) {
-        std::vector<Crossing> z(n);
-        for (size_t k = 0; k < n; ++k) z[k] = Crossing{double(n - k), uint32_t(k), 0};
-        sortCrossings(z.data(), n);
-        for (size_t k = 0; k < n; ++k) {
-            EXPECT_EQ(z[k].t, double(k + 1)) << "n = " << n << ", k = " << k;
-            EXPECT_EQ(z[k].faceId, uint32_t(n - 1 - k)) << "n = " << n << ", k = " << k;
+// Both of sortCrossings' ways are taken (insertion below kMergeSortFrom, natural merge sort from it) on lists in
+// the worst order for each, reversed, and in runs: one crossing per run (reversed), runs of 2 and 5, an odd number
+// of runs (a run copied on its own in a pass), and runs whose crossings interleave with every other run's.
+TEST(ZList, ReversedAndRunListsOnBothSidesOfTheMergeThresholdAreSorted) {
+    static_assert(kMergeSortFrom == 32, "the sizes below straddle the threshold");
+    for (size_t n : {size_t(2), size_t(31), size_t(32), size_t(33), size_t(65), size_t(1000)}) {
+        for (size_t runLength : {size_t(1), size_t(2), size_t(5), n}) {
+            // Run q holds depths q, q + runs, q + 2 runs, ... (interleaved with the others), in order within it;
+            // runLength 1 gives the reversed list (every depth its own run, in descending order).
+            const size_t runs = (n + runLength - 1) / runLength;
+            std::vector<Crossing> z;
+            for (size_t q = runs; q-- > 0;)
+                for (size_t k = 0; k < runLength && q * runLength + k < n; ++k)
+                    z.push_back(Crossing{double(q + k * runs), uint32_t(z.size()), 0});
+            std::vector<Crossing> expected = z;
+            std::sort(expected.begin(), expected.end(), crossingBefore);
+            sortWithScratch(z);
+            EXPECT_TRUE(sameCrossings(z, expected)) << "n = " << n << ", runs of " << runLength;
         }
     }
 }
 
 TEST(ZList, EqualDepthsAreOrderedByFaceId) {
     std::vector<Crossing> z = {{1.0, 7, 0}, {0.5, 9, 1}, {1.0, 3, 2}, {0.5, 2, 3}};
-    sortCrossings(z.data(), z.size());
+    sortWithScratch(z);
     const uint32_t ids[] = {2, 9, 3, 7};
     for (size_t k = 0; k < z.size(); ++k) EXPECT_EQ(z[k].faceId, ids[k]) << "position " << k;
 }

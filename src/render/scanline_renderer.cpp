@@ -105,6 +105,8 @@ struct ScanlineRenderer::RowScratch {
     std::vector<uint32_t> spanOrder;    // spans bucket-sorted by left end
     std::vector<uint32_t> xBucket, fill;
     std::vector<Crossing> zlist, added, merged; // the pixel's crossings; those starting there; both merged
+    std::vector<Crossing> sortScratch;          // sortCrossings' scratch for `added`
+    std::vector<uint32_t> runEnds;
     std::vector<RaySegment> raySegments; // one pixel's inside segments, front to back
 };
 
@@ -345,7 +347,8 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
     std::vector<SpanJob> &jobs = scratch.jobs;
     std::vector<SpanTopology> &topology = scratch.topology;
     std::vector<Crossing> &starts = scratch.starts, &zlist = scratch.zlist, &added = scratch.added,
-                          &merged = scratch.merged;
+                          &merged = scratch.merged, &sortScratch = scratch.sortScratch;
+    std::vector<uint32_t> &runEnds = scratch.runEnds;
     std::vector<double> &crossingT = scratch.crossingT, &crossingS = scratch.crossingS;
     std::vector<uint32_t> &spanOrder = scratch.spanOrder, &xBucket = scratch.xBucket, &fill = scratch.fill;
     std::vector<RaySegment> &raySegments = scratch.raySegments;
@@ -457,6 +460,8 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
             zlist.resize(spanCount);
             merged.resize(spanCount);
             added.resize(spanCount);
+            sortScratch.resize(spanCount);
+            runEnds.resize(spanCount);
         }
         size_t zCount = 0;
         // The order-independent sums of the chain check over the z-list (boundary crossings and tet-hash
@@ -486,7 +491,7 @@ void ScanlineRenderer::renderStrip(const Buckets &b, Strip &strip, RowScratch &s
                 boundaryCrossings += size_t(crossesBoundary(span[id]));
                 chainSum += topology[id].chainStep;
             }
-            sortCrossings(added.data(), addedCount);
+            sortCrossings(added.data(), addedCount, sortScratch.data(), runEnds.data());
             // One pass over the crossings kept from the previous pixel, nearly in order: the ended ones dropped,
             // each refreshed and put in place as it is taken (insertion into `merged`), and the new ones merged
             // in on the way, each taken in before the first kept crossing it precedes. An insertion sort of

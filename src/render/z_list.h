@@ -36,24 +36,48 @@ inline size_t insertSorted(Crossing *z, size_t n, Crossing c) {
 
 // The crossings that start at one pixel come nearly in order (the renderer's x-buckets list them so), often many
 // at once: on Blunt Fin at 512 x 512, 16% of the oblique view's pixels take more than 32 (50 on average, 87% of
-// adjacent pairs in order), 29% of the side view's (65 on average, 80% in order). They are sorted by insertion,
-// O(n + moves), unless the moves pass this many per crossing, when std::sort finishes the job (O(n log n)
-// whatever the order, so a random order cannot cost O(n^2)).
-constexpr size_t kInsertionMovesPerCrossing = 32;
+// adjacent pairs in order), 29% of the side view's (65 on average, 80% in order). Fewer than kMergeSortFrom are
+// sorted by insertion, O(n + moves), at most 31 * 30 / 2 moves; more by merging the runs they already come in
+// (sortCrossings), O(n log r) for r runs, where insertion took the side view 14 moves a crossing (and, beyond a
+// budget of moves, std::sort). Measured (docs/performance.md, fourteenth session): 32 against 8 and 16; a merge
+// that picks each crossing by a select instead of a branch was slower (a dependency chain through both runs).
+constexpr size_t kMergeSortFrom = 32;
 
-// Sorts [z, z + n) by crossingBefore: by insertion while it moves at most kInsertionMovesPerCrossing
-// crossings per crossing (O(n) when the order barely changes), else by std::sort (the array is still a
-// permutation of the crossings, and the order is strict, so either way gives the same result).
-inline void sortCrossings(Crossing *z, size_t n) {
-    size_t budget = kInsertionMovesPerCrossing * n;
-    for (size_t a = 1; a < n; ++a) {
-        const size_t moved = a - insertSorted(z, a, z[a]);
-        if (moved > budget) {
-            std::sort(z, z + n, [](const Crossing &x, const Crossing &y) { return crossingBefore(x, y); });
-            return;
-        }
-        budget -= moved;
+// Merges the sorted [a, aEnd) and [b, bEnd) into out (a crossing of b goes first only if it precedes a's).
+inline void mergeCrossings(const Crossing *a, const Crossing *aEnd, const Crossing *b, const Crossing *bEnd,
+                           Crossing *out) {
+    while (a < aEnd && b < bEnd) *out++ = crossingBefore(*b, *a) ? *b++ : *a++;
+    out = std::copy(a, aEnd, out);
+    std::copy(b, bEnd, out);
+}
+
+// Sorts [z, z + n) by crossingBefore: by insertion below kMergeSortFrom, else by a natural merge sort (the
+// maximal runs in order found in one pass, then merged pairwise until one is left, ping-ponging between z and
+// `scratch`). `scratch` has room for n crossings and `runs` for n run ends. The order is strict, so either way
+// gives the same result.
+inline void sortCrossings(Crossing *z, size_t n, Crossing *scratch, uint32_t *runs) {
+    if (n < kMergeSortFrom) {
+        for (size_t a = 1; a < n; ++a) insertSorted(z, a, z[a]);
+        return;
     }
+    size_t r = 0;
+    for (size_t k = 1; k < n; ++k)
+        if (crossingBefore(z[k], z[k - 1])) runs[r++] = uint32_t(k);
+    runs[r++] = uint32_t(n);
+    Crossing *from = z, *to = scratch;
+    while (r > 1) {
+        size_t merged = 0, begin = 0;
+        for (size_t q = 0; q < r; q += 2) {
+            const size_t middle = runs[q];
+            const size_t end = q + 1 < r ? runs[q + 1] : middle; // an odd run out is copied
+            mergeCrossings(from + begin, from + middle, from + middle, from + end, to + begin);
+            runs[merged++] = uint32_t(end);
+            begin = end;
+        }
+        r = merged;
+        std::swap(from, to);
+    }
+    if (from != z) std::copy(from, from + n, z);
 }
 
 // Among crossings at (nearly) the same depth, puts first the one that continues the tet chain: exact ties (a ray
