@@ -1,6 +1,6 @@
 // Which instruction-set extensions this CPU (and its OS) offers, for the kernels that have a version per
-// instruction set (the accurate integrator's block path, the span crossings, the ray walk). Each kernel picks
-// once; every version gives the same bits (their tests compare them).
+// instruction set (the accurate integrator's block path, the span crossings). Each kernel picks once; every version
+// gives the same bits (their tests compare them).
 #pragma once
 
 namespace tetscan {
@@ -15,7 +15,7 @@ inline bool cpuHasAvx2() {
 inline bool cpuHasAvx512() {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-           __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("popcnt");
+           __builtin_cpu_supports("avx512vl");
 }
 
 } // namespace tetscan
