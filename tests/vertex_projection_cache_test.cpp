@@ -25,7 +25,8 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 // bounds() with and without the cache: the same answer and the same fields, bit for bit.
 void expectSameBounds(const TriangleSetup &setup, const RenderTriangle &tri, VertexProjectionCache &cache) {
     ScreenTriangle plain, cached;
-    const bool a = setup.bounds(tri, plain), b = setup.bounds(tri, cached, &cache);
+    ProjectedExtent plainExtent, cachedExtent;
+    const bool a = setup.bounds(tri, plain, nullptr, &plainExtent), b = setup.bounds(tri, cached, &cache, &cachedExtent);
     RC_ASSERT(a == b);
     if (!a) return;
     RC_ASSERT(plain.orientation == cached.orientation);
@@ -33,8 +34,8 @@ void expectSameBounds(const TriangleSetup &setup, const RenderTriangle &tri, Ver
     RC_ASSERT(plain.rowEnd == cached.rowEnd);
     RC_ASSERT(plain.colBegin == cached.colBegin);
     RC_ASSERT(plain.colEnd == cached.colEnd);
-    RC_ASSERT(sameBits(plain.xMin, cached.xMin) && sameBits(plain.xMax, cached.xMax));
-    RC_ASSERT(sameBits(plain.yMin, cached.yMin) && sameBits(plain.yMax, cached.yMax));
+    RC_ASSERT(sameBits(plainExtent.xMin, cachedExtent.xMin) && sameBits(plainExtent.xMax, cachedExtent.xMax));
+    RC_ASSERT(sameBits(plainExtent.yMin, cachedExtent.yMin) && sameBits(plainExtent.yMax, cachedExtent.yMax));
     for (int k = 0; k < 3; ++k) RC_ASSERT(sameBits(plain.depth[k], cached.depth[k]));
 }
 
@@ -75,24 +76,25 @@ TEST(VertexProjectionCache, VerticesOfOneFaceInOneSlot) {
     for (int k = 0; k < 3; ++k) tri.p[k] = same[size_t(k)];
     VertexProjectionCache cache(setup);
     ScreenTriangle plain, cached;
-    ASSERT_TRUE(setup.bounds(tri, plain));
-    ASSERT_TRUE(setup.bounds(tri, cached, &cache));
+    ProjectedExtent plainExtent, cachedExtent;
+    ASSERT_TRUE(setup.bounds(tri, plain, nullptr, &plainExtent));
+    ASSERT_TRUE(setup.bounds(tri, cached, &cache, &cachedExtent));
     EXPECT_EQ(plain.colBegin, cached.colBegin);
     EXPECT_EQ(plain.colEnd, cached.colEnd);
     EXPECT_EQ(plain.rowBegin, cached.rowBegin);
     EXPECT_EQ(plain.rowEnd, cached.rowEnd);
-    EXPECT_EQ(plain.xMin, cached.xMin);
-    EXPECT_EQ(plain.xMax, cached.xMax);
-    EXPECT_EQ(plain.yMin, cached.yMin);
-    EXPECT_EQ(plain.yMax, cached.yMax);
+    EXPECT_EQ(plainExtent.xMin, cachedExtent.xMin);
+    EXPECT_EQ(plainExtent.xMax, cachedExtent.xMax);
+    EXPECT_EQ(plainExtent.yMin, cachedExtent.yMin);
+    EXPECT_EQ(plainExtent.yMax, cachedExtent.yMax);
     EXPECT_EQ(cache.misses(), 3u);
     // The face again: each vertex finds the previous one in the slot, so all three are computed again
     // (and still give the same bounds); the last one stays.
-    ASSERT_TRUE(setup.bounds(tri, cached, &cache));
+    ASSERT_TRUE(setup.bounds(tri, cached, &cache, &cachedExtent));
     EXPECT_EQ(cache.hits(), 0u);
     EXPECT_EQ(cache.misses(), 6u);
     EXPECT_EQ(plain.colBegin, cached.colBegin);
-    EXPECT_EQ(plain.xMin, cached.xMin);
+    EXPECT_EQ(plainExtent.xMin, cachedExtent.xMin);
     cache.get(same[2]);
     EXPECT_EQ(cache.hits(), 1u);
 }

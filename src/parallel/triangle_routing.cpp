@@ -32,15 +32,16 @@ void centres(double lo, double hi, int n, int &first, int &last) {
 bool screenBoxes(const TriangleSetup &setup, const RenderTriangle &tri, int width, int height, FaceBoxes &boxes,
                  VertexProjectionCache *cache) {
     ScreenTriangle st;
-    if (!setup.bounds(tri, st, cache)) return false;
+    ProjectedExtent extent;
+    if (!setup.bounds(tri, st, cache, &extent)) return false;
     // The renderer's own candidate pixels (coverage is exact inside them and empty outside), so a rank
     // holds every face that can cover a centre of its region; they include a margin for the projection's
     // rounding (TriangleSetup::projectVertex, or one pixel for a face cut by the near plane).
     FaceBoxes b;
     b.route = {st.colBegin, st.rowBegin, st.colEnd - 1, st.rowEnd - 1};
     if (b.route.x0 > b.route.x1 || b.route.y0 > b.route.y1) return false;
-    centres(st.xMin, st.xMax, width, b.estimate.x0, b.estimate.x1);
-    centres(st.yMin, st.yMax, height, b.estimate.y0, b.estimate.y1);
+    centres(extent.xMin, extent.xMax, width, b.estimate.x0, b.estimate.x1);
+    centres(extent.yMin, extent.yMax, height, b.estimate.y0, b.estimate.y1);
     // No centre inside: the nearest pixel of the routing box (its middle).
     if (b.estimate.x0 > b.estimate.x1) b.estimate.x0 = b.estimate.x1 = (b.route.x0 + b.route.x1) / 2;
     if (b.estimate.y0 > b.estimate.y1) b.estimate.y0 = b.estimate.y1 = (b.route.y0 + b.route.y1) / 2;

@@ -272,7 +272,8 @@ ProjectedVertex TriangleSetup::projectedVertex(Vec3 p) const {
     return v;
 }
 
-bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, VertexProjectionCache *cache) const {
+bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, VertexProjectionCache *cache,
+                           ProjectedExtent *extent) const {
     const Camera &cam = camera_;
     // A cache filled by another camera's set-up would hand out its projections.
     TETSCAN_CHECK(cache == nullptr || &cache->setup() == this);
@@ -292,8 +293,7 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
 
     // Extent of the face's part in front of the near plane: its vertices there and the points where its
     // edges cross the plane.
-    st.xMin = st.yMin = INFINITY;
-    st.xMax = st.yMax = -INFINITY;
+    ProjectedExtent e{INFINITY, -INFINITY, INFINITY, -INFINITY};
     // The candidates must hold every pixel centre in the exact projection. A face wholly in front is the
     // convex hull of its vertices' projections, each within projectVertex's bound of the computed one; a clipped
     // face (its clip points interpolated in double), or a vertex beyond the first-order bound, keeps a full
@@ -301,8 +301,8 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
     double marginX = 0, marginY = 0;
     bool tight = inFront == 3;
     auto extend = [&](double px, double py) {
-        st.xMin = std::min(st.xMin, px), st.xMax = std::max(st.xMax, px);
-        st.yMin = std::min(st.yMin, py), st.yMax = std::max(st.yMax, py);
+        e.xMin = std::min(e.xMin, px), e.xMax = std::max(e.xMax, px);
+        e.yMin = std::min(e.yMin, py), e.yMax = std::max(e.yMax, py);
     };
     for (int k = 0; k < 3; ++k) {
         const int n = (k + 1) % 3;
@@ -320,8 +320,9 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
         }
     }
     if (!tight) marginX = marginY = 1.0;
-    if (!candidatePixels(st.yMin - marginY, st.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
-    return candidatePixels(st.xMin - marginX, st.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
+    if (extent) *extent = e;
+    if (!candidatePixels(e.yMin - marginY, e.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
+    return candidatePixels(e.xMin - marginX, e.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
 }
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {

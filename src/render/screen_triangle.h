@@ -25,7 +25,9 @@ struct LinearForm {
     double at(double u, double v) const { return c + cu * u + cv * v; }
 };
 
-struct ScreenTriangle {
+// Six cache lines, aligned to them: the renderer reads every active face's slot on every row (prefetched a few
+// faces ahead, scanline_renderer.cpp), so its size is the row loop's memory traffic.
+struct alignas(64) ScreenTriangle {
     // Edge function k belongs to the edge opposite vertex k (from vertex k + 1 to k + 2), signed so that it
     // is positive inside: its value at a covered pixel is the (unnormalised) barycentric weight of vertex k.
     EdgeFunction edge[3];
@@ -48,7 +50,6 @@ struct ScreenTriangle {
     // Whether the crossings' depth error must be tested column by column (span_crossings.h,
     // needsDepthAccuracyTest: a face deep for its distance from the eye plane). In the struct's padding.
     bool checkDepthAccuracy = false;
-    double xMin = 0, xMax = 0, yMin = 0, yMax = 0; // that projection's extent (pixel coordinates)
     LinearForm fromSlope;   // ds/dt inside the tet the ray comes from (extrapolation to the eye)
     // The face's linear field along the pixel ray, scalar at depth t: s = sBase + t * sPerT. For a face seen
     // nearly edge-on, whose weights the rounding does not determine, the depth lands anywhere along the face
@@ -84,6 +85,7 @@ struct ScreenTriangle {
     // rowSpan from edge k on, which its common case left undecided, with the window [lo, hi] narrowed so far.
     bool finishRowSpan(int k, double py, int lo, int hi, int &first, int &last) const;
 };
+static_assert(sizeof(ScreenTriangle) == 6 * 64, "six cache lines (see above)");
 
 // What TriangleSetup::bounds decides about a face that completeSetup needs (fields of ScreenTriangle): its
 // orientation and candidate pixels. Kept by callers that need them before rendering (the work estimate),
@@ -99,6 +101,13 @@ inline void applyBounds(const ScreenBounds &b, ScreenTriangle &st) {
     st.orientation = b.orientation;
     st.rowBegin = b.rowBegin, st.rowEnd = b.rowEnd, st.colBegin = b.colBegin, st.colEnd = b.colEnd;
 }
+
+// The extent of a face's projection (its part in front of the near plane), in pixel coordinates, from which
+// TriangleSetup::bounds takes the candidate pixels; the work estimate's boxes take it too. Not kept in the
+// ScreenTriangle, which the renderer's row loop reads on every row.
+struct ProjectedExtent {
+    double xMin = 0, xMax = 0, yMin = 0, yMax = 0;
+};
 
 // One vertex as TriangleSetup::bounds needs it (projectedVertex), a cache line (VertexProjectionCache).
 struct ProjectedVertex {
@@ -122,8 +131,10 @@ class TriangleSetup {
     // Only what decides whether and where the face can cover pixels (the same answer as setup): the
     // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
     // and routing, which need no edge functions. With a cache (made for this object), each vertex's
-    // projection is taken from it: the same bits, computed once for the faces that share the vertex.
-    bool bounds(const RenderTriangle &tri, ScreenTriangle &out, VertexProjectionCache *cache = nullptr) const;
+    // projection is taken from it: the same bits, computed once for the faces that share the vertex. With
+    // `extent`, the projection's extent goes there too.
+    bool bounds(const RenderTriangle &tri, ScreenTriangle &out, VertexProjectionCache *cache = nullptr,
+                ProjectedExtent *extent = nullptr) const;
     // A vertex's depth, projection and the bound on the projection's rounding, as bounds() uses them.
     ProjectedVertex projectedVertex(Vec3 p) const;
     // The rest of setup() on a triangle that bounds() accepted: `out` must hold its ScreenBounds (orientation
