@@ -8,9 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace tetscan {
 namespace {
@@ -395,6 +397,33 @@ TEST(RowSpan, CentresOnSharedEdgeBelongToExactlyOneFace) {
         }
     }
     EXPECT_EQ(onEdge, 5); // rows 2, 4, 6, 8 and 10
+}
+
+// pixelCentresIn against its definition in libm's ceil and floor: for n in 0 .. 5 and every lo, hi of a grid of
+// values that lands on centres, on pixel edges, just beside both (one ulp), far outside the image (clip points
+// project ~1e9 widths away), at the limits of int and double, and NaN.
+TEST(PixelCentresIn, MatchesTheCeilAndFloorDefinition) {
+    std::vector<double> values = {-INFINITY, -1e300, -3e9, -2147483649.0, -1e9, INFINITY, 1e300, 3e9, 2147483648.0, 1e9,
+                                  std::nan("")};
+    for (int k = -12; k <= 24; ++k) {
+        const double x = k * 0.25;
+        values.insert(values.end(), {x, std::nextafter(x, -INFINITY), std::nextafter(x, INFINITY)});
+    }
+    int compared = 0, some = 0;
+    for (int n = 0; n <= 5; ++n)
+        for (double lo : values)
+            for (double hi : values) {
+                const double b = std::max(std::ceil(lo - 0.5), 0.0), e = std::min(std::floor(hi - 0.5) + 1.0, double(n));
+                const bool expected = b < e;
+                int begin = -7, end = -7;
+                ASSERT_EQ(pixelCentresIn(lo, hi, n, begin, end), expected) << "n " << n << " lo " << lo << " hi " << hi;
+                ++compared;
+                if (!expected) continue;
+                ++some;
+                EXPECT_EQ(begin, int(b)) << "n " << n << " lo " << lo << " hi " << hi;
+                EXPECT_EQ(end, int(e)) << "n " << n << " lo " << lo << " hi " << hi;
+            }
+    EXPECT_GT(some, compared / 10); // the grid reaches both answers
 }
 
 } // namespace

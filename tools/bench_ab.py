@@ -35,7 +35,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=10)
     ap.add_argument("--frames", type=int, default=3)
     ap.add_argument("--plot", help="PNG of each round's row loop, A against B")
-    ap.add_argument("--metric", choices=["row_loop_cpu_s", "render_wall_s"], default="row_loop_cpu_s",
+    ap.add_argument("--metric", choices=["row_loop_cpu_s", "setup_cpu_s", "render_wall_s"], default="row_loop_cpu_s",
                     help="bench_frame's figure compared (each process's minimum over its frames)")
     argv = sys.argv[1:]
     extra = argv[argv.index("--") + 1:] if "--" in argv else []

@@ -15,16 +15,13 @@ namespace {
 
 // Pixel centres i + 0.5 in [lo, hi], clamped to [0, n): [first, last] (first > last if none).
 void centres(double lo, double hi, int n, int &first, int &last) {
-    // Clamp in double before converting: clipped vertices may project ~1e9 image widths away.
-    const double a = std::max(std::ceil(lo - 0.5), 0.0);
-    const double b = std::min(std::floor(hi - 0.5), double(n - 1));
-    if (!(a <= b)) {
+    int end;
+    if (!pixelCentresIn(lo, hi, n, first, end)) {
         first = 1;
         last = 0;
         return;
     }
-    first = int(a);
-    last = int(b);
+    last = end - 1;
 }
 
 } // namespace

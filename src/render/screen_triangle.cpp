@@ -201,18 +201,22 @@ void TriangleSetup::project(Vec3 p, double &px, double &py) const {
     py = (1.0 - v) * 0.5 * camera_.height();
 }
 
-namespace {
-
-// The pixels [begin, end) of n whose centres i + 0.5 lie in [lo, hi]; false if none. Clamped in double
-// before converting: clip points may project ~1e9 image widths away.
-bool candidatePixels(double lo, double hi, int n, int &begin, int &end) {
-    const double b = std::max(std::ceil(lo - 0.5), 0.0);
-    const double e = std::min(std::floor(hi - 0.5) + 1.0, double(n));
-    if (!(b < e)) return false; // also NaN
-    begin = int(b);
-    end = int(e);
-    return true;
+bool pixelCentresIn(double lo, double hi, int n, int &begin, int &end) {
+    // With x = lo - 0.5 and y = hi - 0.5 the pixels are [max(ceil x, 0), min(floor y + 1, n)): none unless
+    // x <= n - 1 and y >= 0 (NaN fails here too); then x and y are clamped to [-1, n], which changes neither end
+    // (clip points may project ~1e9 image widths away), and ceil and floor are taken by truncation to int, exact
+    // there (std::ceil and std::floor are libm calls on baseline x86-64: 2 x 50 instructions a face).
+    const double x = lo - 0.5, y = hi - 0.5, last = double(n) - 1.0;
+    if (!(x <= last && y >= 0.0)) return false;
+    const double xc = x > -1.0 ? x : -1.0, yc = y < double(n) ? y : double(n);
+    const int ceilX = int(xc) + (double(int(xc)) < xc ? 1 : 0); // truncation, one up where it fell below
+    const int floorY = int(yc);                                   // yc >= 0: truncation is floor
+    begin = ceilX > 0 ? ceilX : 0;
+    end = floorY + 1 < n ? floorY + 1 : n;
+    return begin < end;
 }
+
+namespace {
 
 // project()'s rounding, in units of kUnitRoundoff times its inputs' magnitudes (derivation at
 // TriangleSetup::projectVertex): 6 for the dot products with the rounded offset, a few for the camera
@@ -321,8 +325,8 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
     }
     if (!tight) marginX = marginY = 1.0;
     if (extent) *extent = e;
-    if (!candidatePixels(e.yMin - marginY, e.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
-    return candidatePixels(e.xMin - marginX, e.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
+    if (!pixelCentresIn(e.yMin - marginY, e.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
+    return pixelCentresIn(e.xMin - marginX, e.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
 }
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {

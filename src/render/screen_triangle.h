@@ -109,6 +109,11 @@ struct ProjectedExtent {
     double xMin = 0, xMax = 0, yMin = 0, yMax = 0;
 };
 
+// The pixels [begin, end) of a row or column of n whose centres i + 0.5 lie in [lo, hi] (the candidate pixels of
+// an extent); false, leaving begin and end unspecified, if none (or lo or hi is NaN). Any finite or infinite lo
+// and hi: clip points may project far outside the image.
+bool pixelCentresIn(double lo, double hi, int n, int &begin, int &end);
+
 // One vertex as TriangleSetup::bounds needs it (projectedVertex), a cache line (VertexProjectionCache).
 struct ProjectedVertex {
     Vec3 p;                  // the vertex
