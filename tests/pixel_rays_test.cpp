@@ -252,43 +252,31 @@ TETSCAN_PROP(ExactExpansion, SignOfSumsOfProductsIsExact, 2000) {
     RC_ASSERT(sign(product - exactValue(0)) == sgn((Q(a) - Q(c)) * (Q(e) - Q(d))));
 }
 
-// The candidate pixels of a face wholly in front hold every pixel centre its exact rule covers, though they
-// are widened only by the projection's rounding bound (TriangleSetup::projectVertex), not by a pixel.
-// Vertices are put within rounding of pixel-centre rays (or of pixel edges and corners), where the computed
-// projection lands a few ulps either side of the centre and the exact coverage is a coin flip; cameras range
-// from a narrow field of view (1e-4 degrees: the projection's rounding is largest relative to a pixel) to
-// 170 degrees, both projections. The reference is the exact perturbed rule from the rays' definition.
-TETSCAN_PROP(ScreenTriangleSetup, CandidatesHoldEveryExactlyCoveredCentre, 1000) {
+// A camera for the candidate-pixel properties below: from a narrow field of view (1e-4 degrees: the projection's
+// rounding is largest relative to a pixel) to 170 degrees, both projections, images up to 13 x 10.
+Camera drawCandidateCamera(double &distance) {
     const Vec3 dir = *rc::gen::element(Vec3{0, 0, -1}, Vec3{1, 1, 1}, Vec3{0.5, -0.25, 1}, Vec3{-0.3, 0.7, -0.2});
     const Vec3 target{*rc::gen::inRange(-4, 5) / 4.0, *rc::gen::inRange(-4, 5) / 4.0, *rc::gen::inRange(-4, 5) / 4.0};
-    const double distance = *rc::gen::element(0.5, 6.0, 1e4);
+    distance = *rc::gen::element(0.5, 6.0, 1e4);
     const Vec3 up = std::fabs(dir.x) == 0 && std::fabs(dir.y) == 0 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
     const int w = *rc::gen::inRange(1, 14), h = *rc::gen::inRange(1, 11);
     const bool ortho = *rc::gen::arbitrary<bool>();
     const double fov = *rc::gen::element(1e-4, 1.0, 40.0, 170.0);
     const Vec3 eye = target - dir * distance;
-    const Camera cam(ortho ? orthographicView(eye, target, up, distance * *rc::gen::element(1e-5, 0.5, 2.0))
-                           : perspectiveView(eye, target, up, fov),
-                     w, h);
-    const TriangleSetup setup(cam, 2.0);
-    const PixelRays rays(cam);
-    // Each vertex: on the ray through a pixel centre, edge or corner (half-pixel lattice), at a depth
-    // around the target's, rounded to double.
-    RenderTriangle tri{};
-    for (int k = 0; k < 3; ++k) {
-        const double px = *rc::gen::inRange(-1, 2 * w + 2) / 2.0, py = *rc::gen::inRange(-1, 2 * h + 2) / 2.0;
-        const Ray ray = cam.rayAt(px, py);
-        const double t = distance * *rc::gen::element(0.999, 1.0, 1.25);
-        tri.p[k] = ray.origin + ray.direction * t;
-    }
-    tri.tetAbove = 0;
-    tri.tetBelow = kOutside;
+    return Camera(ortho ? orthographicView(eye, target, up, distance * *rc::gen::element(1e-5, 0.5, 2.0))
+                        : perspectiveView(eye, target, up, fov),
+                  w, h);
+}
+
+// Every centre of the image the exact perturbed rule (from the rays' definition) says the face covers must be a
+// candidate of setup() and covered by the ScreenTriangle; returns how many there are.
+int checkCoveredCentresAreCandidates(const Camera &cam, const TriangleSetup &setup, const RenderTriangle &tri) {
     ScreenTriangle st;
     const bool setUp = setup.setup(tri, st);
-    const int orientation = rays.orientation(tri.p[0], tri.p[1], tri.p[2]);
+    const int orientation = setup.rays().orientation(tri.p[0], tri.p[1], tri.p[2]);
     int covered = 0;
-    for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) {
+    for (int j = 0; j < cam.height(); ++j)
+        for (int i = 0; i < cam.width(); ++i) {
             const double px = i + 0.5, py = j + 0.5;
             bool inside = orientation != 0;
             for (int k = 0; k < 3 && inside; ++k)
@@ -299,8 +287,62 @@ TETSCAN_PROP(ScreenTriangleSetup, CandidatesHoldEveryExactlyCoveredCentre, 1000)
             RC_ASSERT(i >= st.colBegin && i < st.colEnd && j >= st.rowBegin && j < st.rowEnd);
             RC_ASSERT(st.covers(px, py));
         }
+    return covered;
+}
+
+// The candidate pixels of a face wholly in front hold every pixel centre its exact rule covers, though they
+// are widened only by the projection's rounding bound (TriangleSetup::projectVertex), not by a pixel.
+// Vertices are put within rounding of pixel-centre rays (or of pixel edges and corners), where the computed
+// projection lands a few ulps either side of the centre and the exact coverage is a coin flip.
+TETSCAN_PROP(ScreenTriangleSetup, CandidatesHoldEveryExactlyCoveredCentre, 1000) {
+    double distance;
+    const Camera cam = drawCandidateCamera(distance);
+    const TriangleSetup setup(cam, 2.0);
+    // Each vertex: on the ray through a pixel centre, edge or corner (half-pixel lattice), at a depth
+    // around the target's, rounded to double.
+    RenderTriangle tri{};
+    for (int k = 0; k < 3; ++k) {
+        const double px = *rc::gen::inRange(-1, 2 * cam.width() + 2) / 2.0, py = *rc::gen::inRange(-1, 2 * cam.height() + 2) / 2.0;
+        const Ray ray = cam.rayAt(px, py);
+        const double t = distance * *rc::gen::element(0.999, 1.0, 1.25);
+        tri.p[k] = ray.origin + ray.direction * t;
+    }
+    tri.tetAbove = 0;
+    tri.tetBelow = kOutside;
+    ScreenTriangle st;
+    const bool setUp = setup.setup(tri, st);
+    const int covered = checkCoveredCentresAreCandidates(cam, setup, tri);
     RC_CLASSIFY(covered > 0, "covers a centre");
     RC_CLASSIFY(setUp && covered == 0, "candidates but no centre covered");
+}
+
+// Faces of a pixel or two, whose few candidate centres TriangleSetup::bounds tests against the projection grown by
+// its rounding bound (a face between centres covers none and is not set up): each vertex a pixel corner or centre
+// moved by 0 or +-2^-k pixel (k from 1 to 52) in x and y, so that edges pass on, within rounding of, or clear of the
+// centres; every centre the exact rule covers must still be a candidate, and faces between centres are dropped.
+TETSCAN_PROP(ScreenTriangleSetup, SmallFacesBetweenCentresCoverNoneAndTheRestAreKept, 1000) {
+    double distance;
+    const Camera cam = drawCandidateCamera(distance);
+    const TriangleSetup setup(cam, 2.0);
+    const double cx = *rc::gen::inRange(0, 2 * cam.width() + 1) / 2.0, cy = *rc::gen::inRange(0, 2 * cam.height() + 1) / 2.0;
+    auto nudge = [] {
+        const int k = *rc::gen::inRange(0, 53);
+        return k == 0 ? 0.0 : std::ldexp(*rc::gen::element(-1.0, 1.0), -k);
+    };
+    RenderTriangle tri{};
+    for (int k = 0; k < 3; ++k) {
+        const double px = cx + *rc::gen::inRange(-2, 3) / 2.0 + nudge(), py = cy + *rc::gen::inRange(-2, 3) / 2.0 + nudge();
+        const Ray ray = cam.rayAt(px, py);
+        tri.p[k] = ray.origin + ray.direction * (distance * *rc::gen::element(0.999, 1.0, 1.25));
+    }
+    tri.tetAbove = 0;
+    tri.tetBelow = kOutside;
+    ScreenTriangle st;
+    const bool setUp = setup.setup(tri, st);
+    const int covered = checkCoveredCentresAreCandidates(cam, setup, tri);
+    RC_CLASSIFY(covered > 0, "covers a centre");
+    RC_CLASSIFY(!setUp && covered == 0, "not set up, covers none");
+    RC_CLASSIFY(setUp && covered == 0, "set up, covers none");
 }
 
 // Issue 7's defect class, at the level of one face: a face whose plane contains the eye is seen exactly

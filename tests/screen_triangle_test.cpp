@@ -426,5 +426,34 @@ TEST(PixelCentresIn, MatchesTheCeilAndFloorDefinition) {
     EXPECT_GT(some, compared / 10); // the grid reaches both answers
 }
 
+// A sliver across four pixels whose box holds the centres (9.5 | 10.5, 9.5 | 10.5) but which passes between them
+// (x + y from 19.7 to 19.8, the centres' sums being 19, 20 and 21) covers none and is not set up; moved onto the
+// diagonal through (9.5, 10.5) and (10.5, 9.5) (x + y from 19.95 to 20.05, its thin tip at x = 9.45) it covers
+// (10.5, 9.5) and is.
+TEST(ScreenTriangleSetup, SliverBetweenItsCandidateCentresIsNotSetUp) {
+    const Camera camera(perspectiveView({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 60), 16, 16);
+    const TriangleSetup setup(camera, 4);
+    auto sliver = [&](double shift) {
+        const double px[3] = {9.2 + shift, 10.5 + shift, 10.6 + shift}, py[3] = {10.5, 9.2, 9.2};
+        RenderTriangle tri{};
+        for (int k = 0; k < 3; ++k) {
+            const Ray ray = camera.rayAt(px[k], py[k]);
+            tri.p[k] = ray.origin + ray.direction * 2.0;
+        }
+        tri.tetAbove = 0;
+        tri.tetBelow = kOutside;
+        return tri;
+    };
+    ScreenTriangle st;
+    const RenderTriangle between = sliver(0.0);
+    EXPECT_FALSE(setup.setup(between, st));
+    EXPECT_FALSE(setup.bounds(between, st));
+    const RenderTriangle across = sliver(0.25);
+    ASSERT_TRUE(setup.setup(across, st));
+    EXPECT_TRUE(st.covers(10.5, 9.5));
+    EXPECT_FALSE(st.covers(9.5, 10.5));
+    EXPECT_FALSE(st.covers(9.5, 9.5));
+}
+
 } // namespace
 } // namespace tetscan

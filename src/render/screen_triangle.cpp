@@ -226,6 +226,53 @@ constexpr double kProjectionRoundingUnits = 16;
 // nearly in the eye plane far off to the side) the candidates keep a full pixel of margin, as before.
 constexpr double kFirstOrderLimit = 1e-3;
 
+// A face whose candidate box holds at most this many pixel centres has each of them tested against its projected
+// triangle (centresOutsideProjection): 27% of the faces the front view of Blunt Fin at 512 x 512 set up covered
+// no centre, most with a box of one to four (docs/performance.md, fifteenth session).
+constexpr int kCentresTested = 4;
+
+// Whether every pixel centre (i + 0.5, j + 0.5) of columns [colBegin, colEnd) and rows [rowBegin, rowEnd) lies
+// outside the triangle of the computed vertex projections (x[k], y[k]) grown by (mx, my), the bound on each
+// projection's rounding (TriangleSetup::projectVertex). The exact projection of a face wholly in front of the eye
+// is the triangle of its vertices' exact projections (a central or parallel projection maps the face's plane to
+// the screen projectively), which lies in the Minkowski sum of the computed triangle and the box [-mx, mx] x
+// [-my, my]; a centre outside that sum is on no ray that crosses the face, however a tie would be perturbed.
+// Outside the sum across the edge (a, b) of a triangle of orientation s means s F(c) < -(mx |dy| + my |dx|),
+// with d = b - a and F(c) = dx (cy - ay) - dy (cx - ax) (the box's support along the edge's outward normal).
+// F in double is within 7 u P of F on the computed points (P = |dx (cy - ay)| + |dy (cx - ax)|: the two
+// differences, the products and the difference each rounded once), the orientation likewise within 7 u of its
+// permanent: both are tested with 8 u, and the limit is taken 2^-48 larger for its own rounding. False when
+// the computed triangle's orientation is not certain.
+bool centresOutsideProjection(const double (&x)[3], const double (&y)[3], double mx, double my, int colBegin,
+                              int colEnd, int rowBegin, int rowEnd) {
+    const double u = kUnitRoundoff;
+    const double x10 = x[1] - x[0], y10 = y[1] - y[0], x20 = x[2] - x[0], y20 = y[2] - y[0];
+    const double area = x10 * y20 - y10 * x20;
+    if (!(std::fabs(area) > 8 * u * (std::fabs(x10 * y20) + std::fabs(y10 * x20)))) return false; // also NaN
+    // Each edge's difference and support, signed so that inside is f >= 0 (s F), once; then every centre against
+    // all three edges without an early exit (which edge separates is not predictable).
+    const double s = area > 0 ? 1.0 : -1.0;
+    double dx[3], dy[3], support[3];
+    for (int k = 0; k < 3; ++k) {
+        const int n = k == 2 ? 0 : k + 1;
+        dx[k] = x[n] - x[k], dy[k] = y[n] - y[k];
+        support[k] = mx * std::fabs(dy[k]) + my * std::fabs(dx[k]);
+    }
+    bool all = true;
+    for (int j = rowBegin; j < rowEnd; ++j)
+        for (int i = colBegin; i < colEnd; ++i) {
+            const double cx = i + 0.5, cy = j + 0.5;
+            bool outside = false;
+            for (int k = 0; k < 3; ++k) {
+                const double ex = cx - x[k], ey = cy - y[k];
+                const double f = dx[k] * ey - dy[k] * ex, permanent = std::fabs(dx[k] * ey) + std::fabs(dy[k] * ex);
+                outside |= s * f < -((support[k] + 8 * u * permanent) * (1 + 0x1p-48));
+            }
+            all &= outside;
+        }
+    return all;
+}
+
 } // namespace
 
 bool TriangleSetup::projectVertex(Vec3 p, double z, double &px, double &py, double &marginX, double &marginY) const {
@@ -326,7 +373,14 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
     if (!tight) marginX = marginY = 1.0;
     if (extent) *extent = e;
     if (!pixelCentresIn(e.yMin - marginY, e.yMax + marginY, cam.height(), st.rowBegin, st.rowEnd)) return false;
-    return pixelCentresIn(e.xMin - marginX, e.xMax + marginX, cam.width(), st.colBegin, st.colEnd);
+    if (!pixelCentresIn(e.xMin - marginX, e.xMax + marginX, cam.width(), st.colBegin, st.colEnd)) return false;
+    // A few candidate centres: a face between them covers none (a box test cannot see that).
+    if (tight && (st.rowEnd - st.rowBegin) * (st.colEnd - st.colBegin) <= kCentresTested) {
+        const double x[3] = {vertex[0].px, vertex[1].px, vertex[2].px}, y[3] = {vertex[0].py, vertex[1].py, vertex[2].py};
+        if (centresOutsideProjection(x, y, marginX, marginY, st.colBegin, st.colEnd, st.rowBegin, st.rowEnd))
+            return false;
+    }
+    return true;
 }
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {

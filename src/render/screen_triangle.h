@@ -134,7 +134,9 @@ class TriangleSetup {
     // near plane, or outside the image.
     bool setup(const RenderTriangle &tri, ScreenTriangle &out) const;
     // Only what decides whether and where the face can cover pixels (the same answer as setup): the
-    // orientation, the vertex depths, the projected extent and the candidate pixels. For work estimates
+    // orientation, the vertex depths, the projected extent and the candidate pixels; false also for a face
+    // wholly in front whose few candidate centres (at most four) all lie outside its projection grown by the
+    // projection's rounding bound, which covers none. For work estimates
     // and routing, which need no edge functions. With a cache (made for this object), each vertex's
     // projection is taken from it: the same bits, computed once for the faces that share the vertex. With
     // `extent`, the projection's extent goes there too.
