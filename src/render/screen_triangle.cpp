@@ -108,11 +108,25 @@ bool ScreenTriangle::rowSpan(int j, int colFrom, int colTo, int &first, int &las
     // completeSetup). Elsewhere (a centre within delta of x_e, b's sign not certain) finishRowSpan decides
     // from the filtered values and the exact sign: a call only there (a tail call), so that this common
     // path keeps everything in registers.
+    // An edge whose b's sign is not certain (nearly parallel to the rows; crossingMargin not above 0) has the
+    // same side at every column of the window when |row| - |b| pxMax exceeds edgeBound (which bounds the rounding
+    // of every centre's value, row + b px as covers() evaluates it) by more than the rounding of that sum (2 u of
+    // |row| + |b| pxMax, taken 8 u): then each value has row's sign and lies beyond its bound, so the filtered
+    // test decides every column alike. Only the rows near the edge's own are left to finishRowSpan (on Blunt Fin's
+    // front and side views, whose axis-aligned faces have edges exactly parallel to the rows, 10% and 27% of the
+    // calls went there, docs/performance.md).
     double lo = loColumn, hi = hiColumn;
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
         const EdgeFunction &e = edge[k];
         const double row = e.a + e.c * py;
+        if (!(crossingMargin[k] > 0)) {
+            const double r = std::fabs(row), slope = std::fabs(e.b) * (hi + 0.5);
+            if (!(r - slope > edgeBound[k] + 8 * kUnitRoundoff * (r + slope)))
+                return finishRowSpan(k, py, int(lo), int(hi), first, last);
+            if (row < 0) return false; // outside at every column
+            continue;                  // inside at every column
+        }
         double x = row * negInverseB[k];
         const double end = hi + 1.0;
         // Clamped so that NaN stays NaN (and then fails the margin test); it cannot occur where the margin
