@@ -353,8 +353,6 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
         inFront += z[k] >= nearDepth_ ? 1 : 0;
     }
     if (inFront == 0) return false;
-    st.orientation = rays_.orientation(tri.p[0], tri.p[1], tri.p[2]);
-    if (st.orientation == 0) return false; // seen exactly edge-on: no ray crosses it
 
     // Extent of the face's part in front of the near plane: its vertices there and the points where its
     // edges cross the plane.
@@ -394,7 +392,10 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
         if (centresOutsideProjection(x, y, marginX, marginY, st.colBegin, st.colEnd, st.rowBegin, st.rowEnd))
             return false;
     }
-    return true;
+    // The exact orientation last, for the faces that still have candidates (about half of Blunt Fin's: the rest are
+    // between centres or outside the image, and their exact predicate was most of what they cost).
+    st.orientation = rays_.orientation(tri.p[0], tri.p[1], tri.p[2]);
+    return st.orientation != 0; // 0: seen exactly edge-on, no ray crosses it
 }
 
 bool TriangleSetup::setup(const RenderTriangle &tri, ScreenTriangle &st) const {
