@@ -25,6 +25,10 @@ endif()
 if(TETSCAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # ASan intercepts dlopen, so the image module's lookup runs as libasan's, whose search path does not include the
+  # executables' DT_RUNPATH (which applies only to the object that calls dlopen): every image read or write failed
+  # with "cannot load the image module". An old-style DT_RPATH of the executable applies to every lookup.
+  add_link_options(-Wl,--disable-new-dtags)
 endif()
 
 # One library per source folder: every .cpp in it. A folder holding only headers is an INTERFACE library.

@@ -21,7 +21,17 @@ foreach(src ${TETSCAN_TEST_SOURCES})
     TETSCAN_BIN="$<TARGET_FILE:tetscan>"
     TETSCAN_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(${name} tetscan)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Under -DTETSCAN_SANITIZE=ON two suites need the sanitizers told what they test: the replacement of operator new
+  # must see impossible sizes fail as null (ASan aborts on them by default), and the processes mpirun starts leak
+  # Open MPI's own allocations at exit, from plugins unloaded before LeakSanitizer can name them (so no suppression
+  # file can match them); the same code is leak-checked in the single-process tests.
+  set(sanitizer_env "")
+  if(TETSCAN_SANITIZE AND name STREQUAL "large_allocations_test")
+    set(sanitizer_env ENVIRONMENT "ASAN_OPTIONS=allocator_may_return_null=1")
+  elseif(TETSCAN_SANITIZE AND name STREQUAL "mpi_render_test")
+    set(sanitizer_env ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${sanitizer_env})
 endforeach()
 
 # The executable's replacement of operator new (src/cli/large_allocations.cpp), tested in a process of its own.

@@ -448,7 +448,10 @@ TEST(OracleImage, CellDataIsConstantPerTetrahedron) {
     v.target = {0.3, 0.6, 0};
     v.projection = Projection::Orthographic;
     v.orthoHeight = 1e-3;
-    OracleRenderer renderer(mesh, scalar, tf, Camera(v, 1, 1));
+    // The renderer keeps a reference to its camera (which must outlive it: a temporary here was a stack use after
+    // scope, found by AddressSanitizer).
+    const Camera camera(v, 1, 1);
+    OracleRenderer renderer(mesh, scalar, tf, camera);
     const long double a = -std::expm1(-extinctionOf(0.5, 1.0) * 0.5L);
     EXPECT_NEAR(renderer.tracePixel(0, 0).rgba[3], double(a), kRayTolerance);
 }

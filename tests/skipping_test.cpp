@@ -200,15 +200,17 @@ TEST(OpacityCulling, AgreesWithTheOracleForTheMidpointIntegratorToo) {
 TEST(OpacityCulling, RecomputedForANewTransferFunctionWithoutTheMesh) {
     TestScene t = makeScene(outsideView(), 33, {{0, 0}, {14.5, 0}, {30, 0.8}});
     const size_t firstKept = cullByOpacity(t.frame.triangles, t.frame.ranges, *t.scene.tf).size();
-    // A new map that hides the top instead: only the face list and the ranges are needed.
-    t.scene.tf.emplace(t.scene.tf->colorPoints(), std::vector<OpacityPoint>{{0, 0.7}, {20, 0}, {30, 0}}, 1.0);
+    // A new map that hides the top instead: only the face list and the ranges are needed. The colours are copied
+    // first: emplace destroys the old map before it constructs the new one (AddressSanitizer found the read).
+    const std::vector<ColorPoint> colors = t.scene.tf->colorPoints();
+    t.scene.tf.emplace(colors, std::vector<OpacityPoint>{{0, 0.7}, {20, 0}, {30, 0}}, 1.0);
     CullCounts counts;
     const std::vector<RenderTriangle> kept = cullByOpacity(t.frame.triangles, t.frame.ranges, *t.scene.tf, &counts);
     EXPECT_NE(kept.size(), firstKept);
     EXPECT_GT(counts.tetsCulled, 0u);
     EXPECT_TRUE(sameBits(renderWith(t, t.frame.triangles, exact()), renderWith(t, kept, exact())));
     // Everything transparent: no face is left, and the image is empty.
-    t.scene.tf.emplace(t.scene.tf->colorPoints(), std::vector<OpacityPoint>{{0, 0}, {30, 0}}, 1.0);
+    t.scene.tf.emplace(colors, std::vector<OpacityPoint>{{0, 0}, {30, 0}}, 1.0);
     EXPECT_TRUE(cullByOpacity(t.frame.triangles, t.frame.ranges, *t.scene.tf).empty());
 }
 
