@@ -215,21 +215,6 @@ void TriangleSetup::project(Vec3 p, double &px, double &py) const {
     py = (1.0 - v) * 0.5 * camera_.height();
 }
 
-bool pixelCentresIn(double lo, double hi, int n, int &begin, int &end) {
-    // With x = lo - 0.5 and y = hi - 0.5 the pixels are [max(ceil x, 0), min(floor y + 1, n)): none unless
-    // x <= n - 1 and y >= 0 (NaN fails here too); then x and y are clamped to [-1, n], which changes neither end
-    // (clip points may project ~1e9 image widths away), and ceil and floor are taken by truncation to int, exact
-    // there (std::ceil and std::floor are libm calls on baseline x86-64: 2 x 50 instructions a face).
-    const double x = lo - 0.5, y = hi - 0.5, last = double(n) - 1.0;
-    if (!(x <= last && y >= 0.0)) return false;
-    const double xc = x > -1.0 ? x : -1.0, yc = y < double(n) ? y : double(n);
-    const int ceilX = int(xc) + (double(int(xc)) < xc ? 1 : 0); // truncation, one up where it fell below
-    const int floorY = int(yc);                                   // yc >= 0: truncation is floor
-    begin = ceilX > 0 ? ceilX : 0;
-    end = floorY + 1 < n ? floorY + 1 : n;
-    return begin < end;
-}
-
 namespace {
 
 // project()'s rounding, in units of kUnitRoundoff times its inputs' magnitudes (derivation at
@@ -367,8 +352,9 @@ bool TriangleSetup::bounds(const RenderTriangle &tri, ScreenTriangle &st, Vertex
         e.xMin = std::min(e.xMin, px), e.xMax = std::max(e.xMax, px);
         e.yMin = std::min(e.yMin, py), e.yMax = std::max(e.yMax, py);
     };
+#pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
-        const int n = (k + 1) % 3;
+        const int n = k == 2 ? 0 : k + 1;
         const bool kIn = z[k] >= nearDepth_, nIn = z[n] >= nearDepth_;
         if (kIn) {
             const ProjectedVertex &v = vertex[k];

@@ -112,7 +112,21 @@ struct ProjectedExtent {
 // The pixels [begin, end) of a row or column of n whose centres i + 0.5 lie in [lo, hi] (the candidate pixels of
 // an extent); false, leaving begin and end unspecified, if none (or lo or hi is NaN). Any finite or infinite lo
 // and hi: clip points may project far outside the image.
-bool pixelCentresIn(double lo, double hi, int n, int &begin, int &end);
+inline bool pixelCentresIn(double lo, double hi, int n, int &begin, int &end) {
+    // With x = lo - 0.5 and y = hi - 0.5 the pixels are [max(ceil x, 0), min(floor y + 1, n)): none unless
+    // x <= n - 1 and y >= 0 (NaN fails here too); then x and y are clamped to [-1, n], which changes neither end
+    // (clip points may project ~1e9 image widths away), and ceil and floor are taken by truncation to int, exact
+    // there (std::ceil and std::floor are libm calls on baseline x86-64: 2 x 50 instructions a face). Inline: the
+    // set-up calls it twice for every face of the frame.
+    const double x = lo - 0.5, y = hi - 0.5, last = double(n) - 1.0;
+    if (!(x <= last && y >= 0.0)) return false;
+    const double xc = x > -1.0 ? x : -1.0, yc = y < double(n) ? y : double(n);
+    const int ceilX = int(xc) + (double(int(xc)) < xc ? 1 : 0); // truncation, one up where it fell below
+    const int floorY = int(yc);                                   // yc >= 0: truncation is floor
+    begin = ceilX > 0 ? ceilX : 0;
+    end = floorY + 1 < n ? floorY + 1 : n;
+    return begin < end;
+}
 
 // One vertex as TriangleSetup::bounds needs it (projectedVertex), a cache line (VertexProjectionCache).
 struct ProjectedVertex {
